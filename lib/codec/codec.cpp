@@ -1,0 +1,55 @@
+#include "codec/codec.h"
+
+#include "model/registry.h"
+
+namespace sphc {
+
+std::vector<uint8_t> encode_blob(const Model& model) {
+  format::Blob blob;
+  blob.header.kind = model.kind();
+  blob.header.model_version = model.model_version();
+  blob.header.domain = model.context().domain;
+  blob.header.channels = model.channels();
+  blob.header.precision = model.context().precision;
+  format::ByteWriter config, payload;
+  model.write_config(config);
+  model.write_payload(payload);
+  blob.config = config.take();
+  blob.payload = payload.take();
+  return format::write_blob(blob);
+}
+
+Result<DecodedBlob> decode_blob(std::span<const uint8_t> bytes) {
+  auto blob = format::read_blob(bytes);
+  if (!blob.ok()) return blob.status();
+  const format::BlobHeader& h = blob->header;
+  const ModelFamily* family = Registry::instance().find(h.kind);
+  if (family == nullptr) {
+    return Status::Corrupt("model kind " + std::string(format::to_string(h.kind)) + " is not available in this build");
+  }
+  ModelContext context;
+  context.domain = h.domain;
+  context.channels = h.channels;
+  context.precision = h.precision;
+  format::ByteReader config(blob->config, std::string(family->name) + " config");
+  auto model = family->decode(config, context);
+  if (!model.ok()) return Status::Corrupt(model.status().message());
+  SPHC_RETURN_IF_ERROR(config.finish());
+  if (h.model_version > model.value()->model_version()) {
+    return Status::Corrupt(family->name + " model version " + std::to_string(h.model_version) +
+                           " is newer than this build's " + std::to_string(model.value()->model_version()));
+  }
+  format::ByteReader payload(blob->payload, std::string(family->name) + " payload");
+  const Status read = model.value()->read_payload(payload);
+  if (!read.ok()) return Status::Corrupt(read.message());
+  SPHC_RETURN_IF_ERROR(payload.finish());
+  DecodedBlob out;
+  out.header = h;
+  out.model = std::move(model.value());
+  out.total_bytes = bytes.size();
+  out.config_bytes = blob->config.size();
+  out.payload_bytes = blob->payload.size();
+  return out;
+}
+
+}  // namespace sphc

@@ -1,0 +1,194 @@
+#include "grid/grid_model.h"
+
+#include <Eigen/Sparse>
+#include <Eigen/SparseCholesky>
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+#include "core/parallel.h"
+#include "model/registry.h"
+
+namespace sphc {
+
+GridFit read_grid_fit(ModelParams& params) {
+  const auto fit = params.get_choice("fit", {"area", "lsq"});
+  return fit && *fit == "lsq" ? GridFit::kLeastSquares : GridFit::kArea;
+}
+
+ParamInfo grid_fit_param() {
+  return {"fit", "area: footprint average (survey's resampling); lsq: least squares under the interpolation",
+          "area", {"area", "lsq"}};
+}
+
+void GridModel::eval(const Vec3& d, float* out) const {
+  if (values_.empty()) {
+    std::fill(out, out + channels(), 0.0f);
+    return;
+  }
+  Tap t[kMaxTaps];
+  const int n = taps(d, t);
+  const int c = channels();
+  for (int ch = 0; ch < c; ++ch) {
+    double v = 0;
+    for (int k = 0; k < n; ++k) v += t[k].weight * values_[static_cast<size_t>(t[k].index) * c + ch];
+    out[ch] = static_cast<float>(v);
+  }
+}
+
+namespace {
+
+int largest_tap(const Tap* t, int n) {
+  int best = 0;
+  for (int k = 1; k < n; ++k) {
+    if (t[k].weight > t[best].weight) best = k;
+  }
+  return best;
+}
+
+}  // namespace
+
+Status GridModel::fit(const Target& target, const FitOptions& options, FitSummary* summary) {
+  if (target.channels() != channels()) return Status::Invalid("target has a different channel count than the model");
+  allocate();
+  SPHC_RETURN_IF_ERROR(fit_area(target, options));
+  if (summary) summary->method = "area average";
+  if (fit_method_ == GridFit::kLeastSquares) return fit_least_squares(target, options, summary);
+  return Status::Ok();
+}
+
+Status GridModel::fit_area(const Target& target, const FitOptions& options) {
+  const size_t m = support_count();
+  const int c = channels();
+  struct Acc {
+    std::vector<double> sum, weight;
+  };
+  // Chunks accumulate into their own arrays only when the grid is small relative to the
+  // chunk; otherwise one pass in order keeps memory at O(m).
+  const size_t chunk = std::max<size_t>(65536, 4 * m);
+  Acc total = parallel_reduce(
+      target.size(), chunk, options.threads, Acc{},
+      [&](size_t begin, size_t end) {
+        Acc a{std::vector<double>(m * c, 0.0), std::vector<double>(m, 0.0)};
+        Tap t[kMaxTaps];
+        for (size_t s = begin; s < end; ++s) {
+          const int n = taps(target.direction(s), t);
+          const uint32_t cell = t[largest_tap(t, n)].index;
+          const double w = target.solid_angle(s);
+          const float* v = target.value(s);
+          for (int ch = 0; ch < c; ++ch) a.sum[cell * c + ch] += w * v[ch];
+          a.weight[cell] += w;
+        }
+        return a;
+      },
+      [&](Acc a, const Acc& b) {
+        if (a.sum.empty()) return b;
+        for (size_t i = 0; i < a.sum.size(); ++i) a.sum[i] += b.sum[i];
+        for (size_t i = 0; i < a.weight.size(); ++i) a.weight[i] += b.weight[i];
+        return a;
+      });
+  if (total.sum.empty()) return Status::Invalid("the target has no samples in the domain");
+  std::vector<float> lookup(c);
+  for (size_t i = 0; i < m; ++i) {
+    if (total.weight[i] > 0) {
+      for (int ch = 0; ch < c; ++ch) values_[i * c + ch] = static_cast<float>(total.sum[i * c + ch] / total.weight[i]);
+    } else {
+      target.lookup(support_direction(i), lookup.data());
+      for (int ch = 0; ch < c; ++ch) values_[i * c + ch] = lookup[ch];
+    }
+  }
+  return Status::Ok();
+}
+
+Status GridModel::fit_least_squares(const Target& target, const FitOptions& options, FitSummary* summary) {
+  const size_t m = support_count();
+  const int c = channels();
+  // Rows of A^T A as small (column, value) lists: an interpolation couples only neighbours.
+  std::vector<std::vector<std::pair<uint32_t, double>>> rows(m);
+  std::vector<double> rhs(m * c, 0.0);
+  Tap t[kMaxTaps];
+  for (size_t s = 0; s < target.size(); ++s) {
+    const int n = taps(target.direction(s), t);
+    const float* v = target.value(s);
+    for (int a = 0; a < n; ++a) {
+      auto& row = rows[t[a].index];
+      for (int b = 0; b < n; ++b) {
+        const double w = t[a].weight * t[b].weight;
+        auto it = std::find_if(row.begin(), row.end(), [&](const auto& e) { return e.first == t[b].index; });
+        if (it == row.end()) row.emplace_back(t[b].index, w);
+        else it->second += w;
+      }
+      for (int ch = 0; ch < c; ++ch) rhs[t[a].index * c + ch] += t[a].weight * v[ch];
+    }
+  }
+  // Regularization: eps times the graph Laplacian of the coupling pattern, plus a tiny ridge so
+  // that supports no sample reaches are still determined (pulled to their neighbours).
+  double mean_diag = 0;
+  for (size_t i = 0; i < m; ++i) {
+    for (const auto& e : rows[i]) {
+      if (e.first == i) mean_diag += e.second;
+    }
+  }
+  mean_diag = std::max(mean_diag / static_cast<double>(m), 1e-12);
+  const double eps = 1e-6 * mean_diag;
+  std::vector<Eigen::Triplet<double>> triplets;
+  for (size_t i = 0; i < m; ++i) {
+    double degree = 0;
+    for (const auto& [j, w] : rows[i]) {
+      triplets.emplace_back(static_cast<int>(i), static_cast<int>(j), w);
+      if (j != i) {
+        triplets.emplace_back(static_cast<int>(i), static_cast<int>(j), -eps);
+        degree += eps;
+      }
+    }
+    triplets.emplace_back(static_cast<int>(i), static_cast<int>(i), degree + 1e-3 * eps);
+  }
+  Eigen::SparseMatrix<double> normal(static_cast<int>(m), static_cast<int>(m));
+  normal.setFromTriplets(triplets.begin(), triplets.end());
+  // The ridge pulls towards the area fit, not towards zero.
+  Eigen::SimplicialLDLT<Eigen::SparseMatrix<double>> solver;
+  solver.compute(normal);
+  if (solver.info() != Eigen::Success) return Status::Numerical("least-squares grid fit: factorization failed");
+  for (int ch = 0; ch < c; ++ch) {
+    Eigen::VectorXd b(static_cast<int>(m));
+    for (size_t i = 0; i < m; ++i) b[static_cast<int>(i)] = rhs[i * c + ch] + 1e-3 * eps * values_[i * c + ch];
+    const Eigen::VectorXd x = solver.solve(b);
+    if (solver.info() != Eigen::Success || !x.allFinite()) {
+      return Status::Numerical("least-squares grid fit: solve failed");
+    }
+    for (size_t i = 0; i < m; ++i) values_[i * c + ch] = static_cast<float>(x[static_cast<int>(i)]);
+  }
+  if (summary) summary->method = "least squares (sparse LDLT)";
+  return Status::Ok();
+}
+
+void GridModel::write_payload(format::ByteWriter& w) const {
+  const bool half = context().precision == Precision::kF16;
+  const size_t count = support_count() * channels();
+  for (size_t i = 0; i < count; ++i) {
+    const float v = values_.empty() ? 0.0f : values_[i];
+    if (half) w.f16(std::clamp(v, -65504.0f, 65504.0f));
+    else w.f32(v);
+  }
+}
+
+Status GridModel::read_payload(format::ByteReader& r) {
+  const size_t unit = format::bytes_per_value(context().precision);
+  if (!r.remaining_at_least(support_count() * channels(), unit, "grid values")) return r.status();
+  allocate();
+  const bool half = context().precision == Precision::kF16;
+  for (float& v : values_) {
+    v = half ? r.f16() : r.f32();
+    if (!std::isfinite(v)) {
+      r.fail("a grid value is not finite");
+      break;
+    }
+  }
+  return r.status();
+}
+
+nlohmann::json GridModel::describe() const {
+  return {{"supports", support_count()}, {"fit", fit_name()}};
+}
+
+}  // namespace sphc

@@ -1,0 +1,66 @@
+// The grid family (survey Sec. 3): support values at fixed positions, reconstructed by
+// interpolation. A grid model only says where its supports are and how a direction
+// interpolates them (taps); fitting, evaluation and storage are shared here.
+//
+// Fitting, `fit=area|lsq`:
+//   area  the survey's resampling: each support becomes the solid-angle-weighted mean of the
+//         target samples in its cell (the samples whose largest tap is that support); a support
+//         with no sample takes the target's value at its own direction. O(|S|).
+//   lsq   the least-squares support values under the model's own interpolation, minimizing the
+//         RMSE the metrics report: sparse normal equations (A^T A + eps L) x = A^T b, solved by
+//         a sparse Cholesky factorization; the small graph-Laplacian term eps L only decides
+//         supports the samples do not determine (e.g. below the horizon on the hemisphere).
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "core/tap.h"
+#include "model/model.h"
+#include "model/params.h"
+
+namespace sphc {
+
+enum class GridFit { kArea, kLeastSquares };
+
+class GridModel : public Model {
+ public:
+  GridModel(ModelContext context, GridFit fit_method) : Model(context), fit_method_(fit_method) {}
+
+  Status fit(const Target& target, const FitOptions& options, FitSummary* summary) override;
+  void eval(const Vec3& d, float* out) const override;
+  void write_payload(format::ByteWriter& w) const override;
+  Status read_payload(format::ByteReader& r) override;
+  nlohmann::json describe() const override;
+
+  virtual size_t support_count() const = 0;
+  // The interpolation at d: writes up to kMaxTaps taps whose weights sum to 1, returns the count.
+  virtual int taps(const Vec3& d, Tap* out) const = 0;
+  // A direction inside the support's cell (used for supports without samples).
+  virtual Vec3 support_direction(size_t index) const = 0;
+
+  GridFit fit_method() const { return fit_method_; }
+  std::string fit_name() const { return fit_method_ == GridFit::kArea ? "area" : "lsq"; }
+  const std::vector<float>& values() const { return values_; }
+  std::vector<float>& values() { return values_; }
+
+ protected:
+  // Support values are allocated by fit() and read_payload() only, so that decoding a hostile
+  // config cannot allocate more than the payload's size justifies.
+  void allocate() { values_.assign(support_count() * channels(), 0.0f); }
+
+ private:
+  Status fit_area(const Target& target, const FitOptions& options);
+  Status fit_least_squares(const Target& target, const FitOptions& options, FitSummary* summary);
+
+  GridFit fit_method_;
+  std::vector<float> values_;
+};
+
+// Reads `fit=area|lsq` (default area).
+GridFit read_grid_fit(ModelParams& params);
+// The ParamInfo of `fit`, shared by every grid family.
+struct ParamInfo;
+ParamInfo grid_fit_param();
+
+}  // namespace sphc

@@ -1,0 +1,78 @@
+#include "model/registry.h"
+
+#include <algorithm>
+
+namespace sphc {
+
+const Registry& Registry::instance() {
+  static const Registry registry = [] {
+    Registry r;
+    register_grid_models(r);
+    return r;
+  }();
+  return registry;
+}
+
+void Registry::add(ModelFamily family) { families_.push_back(std::move(family)); }
+
+const ModelFamily* Registry::find(const std::string& name) const {
+  for (const auto& f : families_) {
+    if (f.name == name) return &f;
+  }
+  return nullptr;
+}
+
+const ModelFamily* Registry::find(ModelKind kind) const {
+  for (const auto& f : families_) {
+    if (f.kind == kind) return &f;
+  }
+  return nullptr;
+}
+
+Result<std::unique_ptr<Model>> Registry::create(const std::string& spec, const ModelContext& context) const {
+  auto parsed = ModelParams::parse(spec);
+  if (!parsed.ok()) return parsed.status();
+  ModelParams& params = parsed.value();
+  const ModelFamily* family = find(params.name());
+  if (family == nullptr) {
+    std::string names;
+    for (const auto& f : families_) names += (names.empty() ? "" : ", ") + f.name;
+    return Status::Invalid("unknown model \"" + params.name() + "\" (known: " + names + ")");
+  }
+  if (std::find(family->domains.begin(), family->domains.end(), context.domain) == family->domains.end()) {
+    return Status::Unsupported("model " + family->name + " does not support the " +
+                               std::string(to_string(context.domain)) + " domain");
+  }
+  auto model = family->create(params, context);
+  SPHC_RETURN_IF_ERROR(params.finish());
+  if (!model.ok()) return model.status();
+  if (context.budget != 0) {
+    const size_t bytes = model_blob_size(*model.value());
+    if (bytes > context.budget) {
+      return Status::Invalid(model.value()->spec() + " needs " + std::to_string(bytes) + " bytes, over the budget of " +
+                             std::to_string(context.budget));
+    }
+  }
+  return std::move(model.value());
+}
+
+Result<std::unique_ptr<Model>> largest_within_budget(const std::string& family, int lo, int hi, size_t budget,
+                                                     const std::function<std::unique_ptr<Model>(int n)>& make) {
+  auto smallest = make(lo);
+  const size_t smallest_bytes = model_blob_size(*smallest);
+  if (smallest_bytes > budget) {
+    return Status::Invalid("budget of " + std::to_string(budget) + " bytes is too small for " + family +
+                           ": its smallest configuration (" + smallest->spec() + ") needs " +
+                           std::to_string(smallest_bytes) + " bytes");
+  }
+  // Bisection on the monotone blob size: lo always fits, hi + 1 never does.
+  int good = lo, bad = hi + 1;
+  while (bad - good > 1) {
+    const int mid = good + (bad - good) / 2;
+    if (model_blob_size(*make(mid)) <= budget) good = mid;
+    else bad = mid;
+  }
+  return make(good);
+}
+
+}  // namespace sphc

@@ -1,0 +1,13 @@
+# One test binary; tests mirror lib/ (tests/<folder>/test_*.cpp) and are registered with ctest
+# one Catch2 test case at a time. Tests that need ../shared/data skip themselves when it is absent.
+find_package(Catch2 REQUIRED)
+include(Catch)
+file(GLOB_RECURSE SPHC_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
+add_executable(sphc_tests ${SPHC_TEST_SOURCES})
+target_include_directories(sphc_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(sphc_tests PRIVATE sphc::lib Catch2::Catch2 sphc_warnings)
+target_compile_definitions(sphc_tests PRIVATE
+  SPHC_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+  SPHC_BINARY="$<TARGET_FILE:sphc>")
+add_dependencies(sphc_tests sphc)
+catch_discover_tests(sphc_tests WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
