@@ -1,0 +1,15 @@
+# Fuzz targets: every fuzz/*_fuzzer.cpp defines LLVMFuzzerTestOneInput. Without SPHC_LIBFUZZER
+# they link a plain main (replay.cpp) that runs the inputs given on the command line or the
+# files of a corpus folder, so the targets build and run in ordinary CI.
+file(GLOB SPHC_FUZZ_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_fuzzer.cpp)
+foreach(source ${SPHC_FUZZ_SOURCES})
+  get_filename_component(name ${source} NAME_WE)
+  if(SPHC_LIBFUZZER)
+    add_executable(${name} ${source})
+    target_compile_options(${name} PRIVATE -fsanitize=fuzzer,address,undefined)
+    target_link_options(${name} PRIVATE -fsanitize=fuzzer,address,undefined)
+  else()
+    add_executable(${name} ${source} ${CMAKE_CURRENT_SOURCE_DIR}/replay.cpp)
+  endif()
+  target_link_libraries(${name} PRIVATE sphc::lib sphc_warnings)
+endforeach()
