@@ -12,6 +12,7 @@
 #include "codec/encode.h"
 #include "core/parallel.h"
 #include "image/io.h"
+#include "model/registry.h"
 
 namespace sphc::cli {
 namespace {
@@ -133,6 +134,14 @@ int run_encode(const EncodeCommandOptions& o) {
   encode.context.budget = o.budget;
   encode.fit.seed = o.seed;
   encode.measure = !o.no_metrics;
+  // A spec that no input could satisfy is a usage error, reported once before any file is read
+  // (one channel is the smallest configuration of every model).
+  ModelContext probe = encode.context;
+  probe.channels = 1;
+  if (auto model = Registry::instance().create(o.model, probe); !model.ok()) {
+    spdlog::error("{}", model.status().message());
+    return kExitUsage;
+  }
   // Jobs share the cores: each job's fit gets an equal share of the threads.
   const int jobs = std::max(1, std::min<int>(o.jobs, static_cast<int>(o.inputs.size())));
   encode.fit.threads = o.threads > 0 ? o.threads : std::max(1, resolve_threads(0) / jobs);
