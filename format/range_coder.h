@@ -1,0 +1,71 @@
+// An adaptive binary range coder (the LZMA design: 11-bit probabilities, shift-5 adaptation,
+// carry propagation through a cache byte) and an adaptive integer code on top of it, for
+// quantized payloads. Deterministic integer arithmetic only: the same symbols give the same
+// bytes on every platform.
+//
+// Integers: v = 0 is one adaptive bit; otherwise a sign bit, the bit length k of |v| in unary
+// with one adaptive context per position (an Elias-gamma prefix that learns the distribution
+// of magnitudes), then the k - 1 bits below the leading one, the top two with adaptive
+// contexts per k and the rest at probability 1/2. Each IntegerModel adapts separately, so
+// differently distributed streams (e.g. per subband or per band) get their own.
+//
+// The decoder never reads past its input: past the end it sees zero bytes, and the caller
+// bounds every count by what the blob can justify, so a hostile stream decodes to garbage
+// values of bounded size, never to a crash or an unbounded allocation.
+#pragma once
+
+#include <array>
+#include <cstdint>
+#include <span>
+#include <vector>
+
+namespace sphc::format {
+
+class RangeEncoder {
+ public:
+  void encode_bit(uint16_t& probability, int bit);
+  void encode_direct(uint32_t value, int bits);  // probability 1/2 each, most significant first
+  std::vector<uint8_t> finish();
+
+ private:
+  void shift_low();
+  uint64_t low_ = 0;
+  uint32_t range_ = 0xFFFFFFFFu;
+  uint8_t cache_ = 0;
+  uint64_t cache_size_ = 1;
+  std::vector<uint8_t> out_;
+};
+
+class RangeDecoder {
+ public:
+  explicit RangeDecoder(std::span<const uint8_t> bytes);
+  int decode_bit(uint16_t& probability);
+  uint32_t decode_direct(int bits);
+
+ private:
+  uint8_t next_byte();
+  std::span<const uint8_t> bytes_;
+  size_t pos_ = 0;
+  uint32_t range_ = 0xFFFFFFFFu, code_ = 0;
+};
+
+inline constexpr uint16_t kProbabilityOne = 1u << 11;
+inline constexpr uint16_t kProbabilityHalf = kProbabilityOne / 2;
+
+// Adaptive contexts of the integer code; magnitudes up to 2^31.
+class IntegerModel {
+ public:
+  IntegerModel() { reset(); }
+  void reset();
+  void encode(RangeEncoder& e, int32_t v);
+  int32_t decode(RangeDecoder& d);
+
+ private:
+  static constexpr int kMaxBits = 31;
+  uint16_t zero_;
+  uint16_t sign_;
+  std::array<uint16_t, kMaxBits + 1> length_;
+  std::array<std::array<uint16_t, 3>, kMaxBits + 1> mantissa_;  // top two bits: a 3-node tree
+};
+
+}  // namespace sphc::format
