@@ -1,0 +1,322 @@
+#include "eval/auto_select.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <map>
+#include <memory>
+
+#include "model/registry.h"
+#include "target/target.h"
+
+namespace sphc::eval {
+namespace {
+
+std::string format_metrics(const Metrics& m) {
+  char buf[96];
+  std::snprintf(buf, sizeof buf, "rmse %.4g ssim %.4f", m.rmse, m.ssim);
+  return buf;
+}
+
+std::string describe_target(const SelectionTarget& t) {
+  std::string s;
+  char buf[64];
+  if (t.max_rmse) {
+    std::snprintf(buf, sizeof buf, "rmse <= %.4g", *t.max_rmse);
+    s += buf;
+  }
+  if (t.min_ssim) {
+    std::snprintf(buf, sizeof buf, "%sssim >= %.4g", s.empty() ? "" : " and ", *t.min_ssim);
+    s += buf;
+  }
+  return s;
+}
+
+struct Fit {
+  size_t bytes = 0;
+  bool meets = false;
+  std::shared_ptr<EncodeResult> result;
+};
+
+// The search state of one candidate spec.
+class CandidateSearch {
+ public:
+  CandidateSearch(const SphericalImage& image, const SelectionOptions& options, std::string spec)
+      : image_(image), options_(options), spec_(std::move(spec)) {}
+
+  const std::string& spec() const { return spec_; }
+  int fits() const { return fits_; }
+
+  // The blob size of the configuration the candidate builds for `budget` (> 0), without a fit.
+  Result<size_t> blob_size_at(size_t budget) const {
+    ModelContext context = options_.context;
+    context.budget = budget;
+    context.channels = image_.channels();
+    auto model = Registry::instance().create(spec_, context);
+    if (!model.ok()) return model.status();
+    return model_blob_size(*model.value());
+  }
+
+  // The smallest budget at which the candidate builds at all (bisection on the monotone
+  // "builds within budget"), or an error when it does not build within `ceiling`.
+  Result<size_t> smallest_budget(size_t ceiling) const {
+    auto at_ceiling = blob_size_at(ceiling);
+    if (!at_ceiling.ok()) return at_ceiling.status();
+    size_t fails = 0, builds = ceiling;  // budget 0 means "no budget" to a model: never probed
+    while (builds - fails > 1) {
+      const size_t mid = fails + (builds - fails) / 2;
+      if (blob_size_at(mid).ok()) builds = mid;
+      else fails = mid;
+    }
+    return builds;
+  }
+
+  Result<Fit> fit_at(size_t budget) {
+    EncodeOptions encode;
+    encode.spec = spec_;
+    encode.context = options_.context;
+    encode.context.budget = budget;
+    encode.fit = options_.fit;
+    encode.measure = true;  // metrics of the decoded blob, what the user gets
+    auto result = encode_image(image_, encode);
+    ++fits_;
+    if (!result.ok()) return result.status();
+    Fit f;
+    f.bytes = result->blob.size();
+    f.result = std::make_shared<EncodeResult>(std::move(result.value()));
+    const Metrics& m = f.result->metrics;
+    f.meets = (!options_.target.max_rmse || m.rmse <= *options_.target.max_rmse) &&
+              (!options_.target.min_ssim || m.ssim >= *options_.target.min_ssim);
+    explain(spec_ + " at budget " + std::to_string(budget) + ": " + f.result->spec + ", " + std::to_string(f.bytes) +
+            " bytes, " + format_metrics(m) + (options_.target.has_error_target() ? (f.meets ? " (meets)" : " (misses)") : ""));
+    return f;
+  }
+
+  void explain(const std::string& message) const {
+    if (options_.explain) options_.explain(message);
+  }
+
+ private:
+  const SphericalImage& image_;
+  const SelectionOptions& options_;
+  std::string spec_;
+  int fits_ = 0;
+};
+
+CandidateReport report_of(const std::string& candidate, CandidateOutcome outcome, const Fit* fit, int fits,
+                          std::string reason) {
+  CandidateReport r;
+  r.candidate = candidate;
+  r.outcome = outcome;
+  r.fits = fits;
+  r.reason = std::move(reason);
+  if (fit && fit->result) {
+    r.model = fit->result->spec;
+    r.bytes = fit->bytes;
+    r.metrics = fit->result->metrics;
+  }
+  return r;
+}
+
+int outcome_rank(CandidateOutcome o) {
+  switch (o) {
+    case CandidateOutcome::kMeets:
+    case CandidateOutcome::kWithinCeiling: return 0;
+    case CandidateOutcome::kMisses: return 1;
+    case CandidateOutcome::kCannotWin: return 2;
+    case CandidateOutcome::kFailed: return 3;
+  }
+  return 3;
+}
+
+}  // namespace
+
+const char* to_string(CandidateOutcome outcome) {
+  switch (outcome) {
+    case CandidateOutcome::kMeets: return "meets target";
+    case CandidateOutcome::kMisses: return "misses target";
+    case CandidateOutcome::kCannotWin: return "cannot win";
+    case CandidateOutcome::kFailed: return "failed";
+    case CandidateOutcome::kWithinCeiling: return "within max bytes";
+  }
+  return "failed";
+}
+
+double input_rms(const SphericalImage& image, Domain domain) {
+  const Target target(image, domain);
+  double sum = 0;
+  for (size_t s = 0; s < target.size(); ++s) {
+    const float* v = target.value(s);
+    for (int c = 0; c < target.channels(); ++c) sum += double(v[c]) * v[c];
+  }
+  const double n = static_cast<double>(target.size()) * target.channels();
+  return n > 0 ? std::sqrt(sum / n) : 0;
+}
+
+std::vector<std::string> default_candidates(Domain domain) {
+  std::vector<std::string> out;
+  for (const ModelFamily& family : Registry::instance().families()) {
+    if (std::find(family.domains.begin(), family.domains.end(), domain) == family.domains.end()) continue;
+    out.push_back(family.name);
+    for (const ParamInfo& p : family.params) {
+      const bool has_lsq = std::find(p.choices.begin(), p.choices.end(), "lsq") != p.choices.end();
+      if (p.key == "fit" && has_lsq && p.default_value != "lsq") out.push_back(family.name + ":fit=lsq");
+    }
+  }
+  return out;
+}
+
+Result<Selection> select_model(const SphericalImage& image, const SelectionOptions& options) {
+  Selection selection;
+  selection.target = options.target;
+  const size_t raw_bytes = image.pixel_count() * static_cast<size_t>(image.channels()) * sizeof(float);
+  const size_t ceiling = options.target.max_bytes ? options.target.max_bytes : raw_bytes;
+  selection.target.max_bytes = ceiling;
+  const bool lowest_error = !options.target.has_error_target();
+  selection.mode = lowest_error ? "lowest rmse within max bytes" : "smallest meeting target";
+  const std::vector<std::string> candidates =
+      options.candidates.empty() ? default_candidates(options.context.domain) : options.candidates;
+  if (candidates.empty()) return Status::Invalid("auto-selection: no candidate model for this domain");
+  auto explain = [&](const std::string& m) {
+    if (options.explain) options.explain(m);
+  };
+
+  // Step 1: each candidate's smallest blob, without fitting; the search goes smallest first.
+  struct Entry {
+    std::unique_ptr<CandidateSearch> search;
+    size_t smallest_budget = 0, smallest_bytes = 0;
+  };
+  std::vector<Entry> entries;
+  for (const std::string& spec : candidates) {
+    auto search = std::make_unique<CandidateSearch>(image, options, spec);
+    auto budget = search->smallest_budget(ceiling);
+    if (!budget.ok()) {
+      explain(spec + ": skipped, it does not build within " + std::to_string(ceiling) + " bytes: " + budget.status().message());
+      selection.ranking.push_back(
+          report_of(spec, CandidateOutcome::kCannotWin, nullptr, 0, "does not build within " + std::to_string(ceiling) + " bytes"));
+      continue;
+    }
+    Entry e;
+    e.smallest_budget = budget.value();
+    e.smallest_bytes = search->blob_size_at(e.smallest_budget).value();
+    e.search = std::move(search);
+    entries.push_back(std::move(e));
+  }
+  std::stable_sort(entries.begin(), entries.end(),
+                   [](const Entry& a, const Entry& b) { return a.smallest_bytes < b.smallest_bytes; });
+
+  std::optional<Fit> best;
+  std::string best_candidate;
+  auto better = [&](const Fit& f) {
+    if (!best) return true;
+    if (lowest_error) {
+      const double a = f.result->metrics.rmse, b = best->result->metrics.rmse;
+      return a < b || (a == b && f.bytes < best->bytes);
+    }
+    return f.bytes < best->bytes || (f.bytes == best->bytes && f.result->metrics.rmse < best->result->metrics.rmse);
+  };
+
+  for (Entry& e : entries) {
+    CandidateSearch& s = *e.search;
+    const size_t upper = !lowest_error && best ? std::min(ceiling, best->bytes) : ceiling;
+    if (e.smallest_bytes > upper) {
+      explain(s.spec() + ": skipped, its smallest blob (" + std::to_string(e.smallest_bytes) + " bytes) is larger than " +
+              (best && upper == best->bytes ? "the best blob so far (" + best_candidate + ", " : "the ceiling (") +
+              std::to_string(upper) + " bytes)");
+      selection.ranking.push_back(report_of(s.spec(), CandidateOutcome::kCannotWin, nullptr, 0,
+                                            "smallest blob " + std::to_string(e.smallest_bytes) + " bytes > " +
+                                                std::to_string(upper)));
+      continue;
+    }
+    if (lowest_error) {
+      auto f = s.fit_at(ceiling);
+      if (!f.ok()) {
+        selection.ranking.push_back(report_of(s.spec(), CandidateOutcome::kFailed, nullptr, s.fits(), f.status().message()));
+        continue;
+      }
+      selection.ranking.push_back(report_of(s.spec(), CandidateOutcome::kWithinCeiling, &f.value(), s.fits(), ""));
+      if (better(f.value())) {
+        best = f.value();
+        best_candidate = s.spec();
+      }
+      continue;
+    }
+    // Step 2: gallop from the smallest blob by doubling budgets up to `upper`.
+    size_t budget = e.smallest_budget, missed_budget = 0, missed_bytes = 0;
+    std::optional<Fit> met, last;
+    std::string failure;
+    while (true) {
+      auto f = s.fit_at(budget);
+      if (!f.ok()) {
+        failure = f.status().message();
+        break;
+      }
+      last = f.value();
+      if (f->meets) {
+        met = f.value();
+        break;
+      }
+      missed_budget = budget;
+      missed_bytes = f->bytes;
+      if (budget >= upper) break;
+      budget = std::min(upper, budget * 2);
+    }
+    if (!met) {
+      if (!failure.empty()) {
+        selection.ranking.push_back(report_of(s.spec(), CandidateOutcome::kFailed, last ? &*last : nullptr, s.fits(), failure));
+      } else {
+        explain(s.spec() + ": misses the target up to " + std::to_string(upper) + " bytes");
+        selection.ranking.push_back(report_of(s.spec(), CandidateOutcome::kMisses, &*last, s.fits(),
+                                              "misses the target up to " + std::to_string(upper) + " bytes"));
+      }
+      continue;
+    }
+    // Step 3: bisection between the budget that missed and the blob that met.
+    while (missed_budget > 0) {
+      const size_t lo = missed_budget, hi = met->bytes;
+      if (hi <= lo + std::max<size_t>(1, static_cast<size_t>(options.size_tolerance * static_cast<double>(lo)))) break;
+      const size_t mid = lo + (hi - lo) / 2;
+      auto size = s.blob_size_at(mid);
+      if (size.ok() && size.value() <= missed_bytes) {
+        missed_budget = mid;  // the configuration that missed, or a smaller one: no fit needed
+        continue;
+      }
+      auto f = s.fit_at(mid);
+      if (!f.ok()) break;  // keep the bracket found so far
+      if (f->meets) met = f.value();
+      else {
+        missed_budget = mid;
+        missed_bytes = f->bytes;
+      }
+    }
+    explain(s.spec() + ": meets the target at " + std::to_string(met->bytes) + " bytes (" + met->result->spec + ")");
+    selection.ranking.push_back(report_of(s.spec(), CandidateOutcome::kMeets, &*met, s.fits(), ""));
+    if (better(*met)) {
+      best = met;
+      best_candidate = s.spec();
+    }
+  }
+  for (const Entry& e : entries) selection.fits += e.search->fits();
+
+  std::stable_sort(selection.ranking.begin(), selection.ranking.end(), [&](const CandidateReport& a, const CandidateReport& b) {
+    if (outcome_rank(a.outcome) != outcome_rank(b.outcome)) return outcome_rank(a.outcome) < outcome_rank(b.outcome);
+    if (outcome_rank(a.outcome) != 0) return false;
+    if (lowest_error) return a.metrics.rmse < b.metrics.rmse || (a.metrics.rmse == b.metrics.rmse && a.bytes < b.bytes);
+    return a.bytes < b.bytes || (a.bytes == b.bytes && a.metrics.rmse < b.metrics.rmse);
+  });
+  if (!best) {
+    std::string closest;
+    for (const CandidateReport& r : selection.ranking) {
+      if (r.model.empty()) continue;
+      closest += (closest.empty() ? "" : "; ") + r.model + " (" + std::to_string(r.bytes) + " bytes) " + format_metrics(r.metrics);
+    }
+    return Status::Invalid("no candidate model " + (lowest_error ? std::string("fits") : "meets " + describe_target(options.target)) +
+                           " within " + std::to_string(ceiling) + " bytes" +
+                           (closest.empty() ? std::string() : "; the closest: " + closest));
+  }
+  selection.chosen_candidate = best_candidate;
+  selection.chosen = std::move(*best->result);
+  return selection;
+}
+
+}  // namespace sphc::eval
