@@ -66,7 +66,10 @@ Command add_decode_command(CLI::App& app, const GlobalOptions&) {
   sub->add_option("--layout", o->layout, "output layout: faces|hcross|vcross|hstrip|vstrip|equirect (cross = hcross)");
   sub->add_option("--size", o->size, "face size in texels (equirect: height; width is twice that)");
   sub->add_option("--threads", o->threads, "threads (default: all cores)");
-  o->image.add_to(*sub);
+  // Only the reading flag: --layout here names the output layout (ImageInputOptions would add
+  // its own --layout for the input, a duplicate CLI11 refuses at start-up); --like is detected.
+  sub->add_flag("--fix-nonfinite", o->image.fix_nonfinite,
+                "--like: replace NaN texels by 0 and +-Inf by the largest finite value");
   return {sub, [o] { return run_decode(*o); }};
 }
 

@@ -11,6 +11,7 @@
 #include "cli/input_options.h"
 #include "codec/encode.h"
 #include "core/parallel.h"
+#include "eval/auto_select.h"
 #include "image/io.h"
 #include "model/registry.h"
 
@@ -32,6 +33,12 @@ struct EncodeCommandOptions {
   uint64_t seed = 0;
   bool no_metrics = false;
   ImageInputOptions image;
+  // Auto-selection (eval/auto_select.h): -m auto, or any of these targets.
+  std::optional<double> max_rmse, min_ssim;
+  size_t max_bytes = 0;
+  std::vector<std::string> candidate_lists;
+  bool model_given = false;  // -m on the command line (not the default)
+  bool selecting() const { return model == "auto" || max_rmse || min_ssim || max_bytes > 0; }
 };
 
 struct Row {
@@ -40,7 +47,69 @@ struct Row {
   std::string error;
   EncodeResult result;
   double read_seconds = 0;
+  nlohmann::json selection;  // the auto-selection report, when selecting
+  std::vector<std::string> selection_lines;  // the choice and the runners-up, for stderr
 };
+
+// "--candidates cube:fit=lsq,octa,mix:kernel=vmf,lobes=8": specs contain commas, so a piece
+// with '=' and without ':' continues the spec before it ("lobes=8" belongs to mix).
+std::vector<std::string> split_candidates(const std::vector<std::string>& lists) {
+  std::vector<std::string> specs;
+  for (const std::string& list : lists) {
+    size_t start = 0;
+    while (start <= list.size()) {
+      const size_t comma = std::min(list.find(',', start), list.size());
+      const std::string piece = list.substr(start, comma - start);
+      const bool continues = piece.find('=') != std::string::npos && piece.find(':') == std::string::npos;
+      if (continues && !specs.empty()) specs.back() += "," + piece;
+      else if (!piece.empty()) specs.push_back(piece);
+      start = comma + 1;
+    }
+  }
+  return specs;
+}
+
+nlohmann::json metrics_json(const Metrics& m) { return {{"rmse", m.rmse}, {"rmse_sa", m.rmse_sa}, {"ssim", m.ssim}}; }
+
+nlohmann::json selection_json(const eval::Selection& s) {
+  nlohmann::json target = {{"max_bytes", s.target.max_bytes}};
+  target["max_rmse"] = s.target.max_rmse ? nlohmann::json(*s.target.max_rmse) : nlohmann::json(nullptr);
+  target["min_ssim"] = s.target.min_ssim ? nlohmann::json(*s.target.min_ssim) : nlohmann::json(nullptr);
+  nlohmann::json j = {{"mode", s.mode}, {"target", target}, {"fits", s.fits}};
+  j["chosen"] = {{"candidate", s.chosen_candidate}, {"model", s.chosen.spec}, {"bytes", s.chosen.blob.size()}};
+  j["chosen"].update(metrics_json(s.chosen.metrics));
+  j["candidates"] = nlohmann::json::array();
+  for (const eval::CandidateReport& r : s.ranking) {
+    nlohmann::json c = {{"candidate", r.candidate}, {"outcome", eval::to_string(r.outcome)}, {"fits", r.fits}};
+    if (!r.model.empty()) {
+      c["model"] = r.model;
+      c["bytes"] = r.bytes;
+      c.update(metrics_json(r.metrics));
+    }
+    if (!r.reason.empty()) c["reason"] = r.reason;
+    j["candidates"].push_back(c);
+  }
+  return j;
+}
+
+std::vector<std::string> selection_lines(const eval::Selection& s) {
+  std::vector<std::string> lines;
+  char buf[256];
+  std::snprintf(buf, sizeof buf, "  chose %s (%s) of %zu candidates, %d fits", s.chosen_candidate.c_str(), s.mode.c_str(),
+                s.ranking.size(), s.fits);
+  lines.push_back(buf);
+  for (size_t i = 0; i < s.ranking.size(); ++i) {
+    const eval::CandidateReport& r = s.ranking[i];
+    std::string line = "  " + std::string(i == 0 ? "winner   " : "runner-up") + " " + r.candidate + ": " + eval::to_string(r.outcome);
+    if (!r.model.empty()) {
+      std::snprintf(buf, sizeof buf, ", %s %zu B rmse %.4g ssim %.4f", r.model.c_str(), r.bytes, r.metrics.rmse, r.metrics.ssim);
+      line += buf;
+    }
+    if (!r.reason.empty()) line += " (" + r.reason + ")";
+    lines.push_back(line);
+  }
+  return lines;
+}
 
 // "sky.exr" -> "sky", "skybox_dir/" -> "skybox_dir".
 std::string stem_of(const std::string& input) {
@@ -64,6 +133,7 @@ nlohmann::json row_json(const Row& row, const EncodeCommandOptions& o) {
   j["payload_bytes"] = r.payload_bytes;
   j["domain"] = o.domain;
   j["precision"] = o.precision;
+  if (!row.selection.is_null()) j["selection"] = row.selection;
   if (!o.no_metrics) {
     j["rmse"] = r.metrics.rmse;
     j["rmse_sa"] = r.metrics.rmse_sa;
@@ -96,6 +166,36 @@ Row encode_one(const std::string& input, const std::string& output, const Encode
     row.error = image.status().message();
     return row;
   }
+  if (o.selecting()) {
+    eval::SelectionOptions select;
+    select.target.max_rmse = o.max_rmse;
+    select.target.min_ssim = o.min_ssim;
+    select.target.max_bytes = o.max_bytes ? o.max_bytes : o.budget;
+    // -m auto alone: the documented default target, relative to this input's level.
+    if (!select.target.has_error_target() && select.target.max_bytes == 0) {
+      select.target.max_rmse = eval::kDefaultRelativeRmse * eval::input_rms(image->image, encode.context.domain);
+    }
+    select.candidates = split_candidates(o.candidate_lists);
+    if (select.candidates.empty() && o.model_given && o.model != "auto") select.candidates = {o.model};
+    select.context = encode.context;
+    select.fit = encode.fit;
+    select.explain = [&input](const std::string& m) { spdlog::debug("{}: auto: {}", input, m); };
+    auto selection = eval::select_model(image->image, select);
+    if (!selection.ok()) {
+      row.error = selection.status().WithContext(input).message();
+      return row;
+    }
+    row.selection = selection_json(selection.value());
+    row.selection_lines = selection_lines(selection.value());
+    const Status written = write_file_atomic(output, selection->chosen.blob);
+    if (!written.ok()) {
+      row.error = written.message();
+      return row;
+    }
+    row.result = std::move(selection->chosen);
+    row.ok = true;
+    return row;
+  }
   auto result = encode_image(image->image, encode);
   if (!result.ok()) {
     row.error = result.status().WithContext(input).message();
@@ -118,6 +218,11 @@ int run_encode(const EncodeCommandOptions& o) {
   if (!domain) { spdlog::error("--domain {}: expected sphere or hemi", o.domain); return kExitUsage; }
   if (!precision) { spdlog::error("--precision {}: expected f32 or f16", o.precision); return kExitUsage; }
   if (!read.ok()) { spdlog::error("{}", read.status().message()); return kExitUsage; }
+  if (o.selecting() && o.max_bytes && o.budget && o.max_bytes != o.budget) {
+    spdlog::error("-b {} and --max-bytes {}: give one ceiling", o.budget, o.max_bytes);
+    return kExitUsage;
+  }
+  if (o.selecting() && o.no_metrics) { spdlog::error("--no-metrics: auto-selection measures every candidate"); return kExitUsage; }
   if (!o.output.empty() && o.inputs.size() > 1) {
     spdlog::error("-o names one output; use -O DIR for {} inputs", o.inputs.size());
     return kExitUsage;
@@ -138,7 +243,7 @@ int run_encode(const EncodeCommandOptions& o) {
   // (one channel is the smallest configuration of every model).
   ModelContext probe = encode.context;
   probe.channels = 1;
-  if (auto model = Registry::instance().create(o.model, probe); !model.ok()) {
+  if (auto model = Registry::instance().create(o.model, probe); !o.selecting() && !model.ok()) {
     spdlog::error("{}", model.status().message());
     return kExitUsage;
   }
@@ -168,6 +273,7 @@ int run_encode(const EncodeCommandOptions& o) {
       if (o.json) print_json(row_json(row, o), true);
       if (row.ok) spdlog::info("{}", summary_line(row, !o.no_metrics));
       else spdlog::error("{}", row.error);
+      for (const std::string& line : row.selection_lines) spdlog::info("{}", line);
     }
   };
   std::atomic<size_t> next{0};
@@ -207,7 +313,7 @@ Command add_encode_command(CLI::App& app, const GlobalOptions&) {
   auto o = std::make_shared<EncodeCommandOptions>();
   CLI::App* sub = app.add_subcommand("encode", "encode spherical images into blobs within a byte budget");
   sub->add_option("inputs", o->inputs, "image files, or folders of six cube faces")->required();
-  sub->add_option("-m,--model", o->model, "model spec NAME[:key=value,...], see `sphc models`")->capture_default_str();
+  sub->add_option("-m,--model", o->model, "model spec NAME[:key=value,...], see `sphc models`; auto: choose (see --max-rmse)")->capture_default_str();
   sub->add_option("-b,--budget", o->budget, "byte budget: the blob, header included, never exceeds it");
   sub->add_option("-o,--output", o->output, "output blob (one input)");
   sub->add_option("-O,--output-dir", o->output_dir, "output folder: <input stem>.sphc per input");
@@ -218,8 +324,20 @@ Command add_encode_command(CLI::App& app, const GlobalOptions&) {
   sub->add_option("--threads", o->threads, "threads per fit (default: cores / jobs)")->check(CLI::Range(0, 256));
   sub->add_option("--seed", o->seed, "seed of randomized fitters")->capture_default_str();
   sub->add_flag("--no-metrics", o->no_metrics, "skip measuring rmse/ssim against the input");
+  sub->add_option("--max-rmse", o->max_rmse, "auto-select the smallest blob whose rmse is at most X");
+  sub->add_option("--min-ssim", o->min_ssim, "auto-select the smallest blob whose ssim is at least Y");
+  sub->add_option("--max-bytes", o->max_bytes,
+                  "ceiling of the auto-selection; alone (-m auto): the blob of lowest rmse within B bytes");
+  sub->add_option("--candidates", o->candidate_lists,
+                  "auto-selection candidates, a comma list of specs (default: every registered family)")
+      ->expected(1)
+      ->multi_option_policy(CLI::MultiOptionPolicy::TakeAll);
+  CLI::Option* model_option = sub->get_option("-m");
   o->image.add_to(*sub);
-  return {sub, [o] { return run_encode(*o); }};
+  return {sub, [o, model_option] {
+            o->model_given = model_option->count() > 0;
+            return run_encode(*o);
+          }};
 }
 
 }  // namespace sphc::cli

@@ -62,5 +62,6 @@ Command add_decode_command(CLI::App& app, const GlobalOptions& global);
 Command add_info_command(CLI::App& app, const GlobalOptions& global);
 Command add_models_command(CLI::App& app, const GlobalOptions& global);
 Command add_metrics_command(CLI::App& app, const GlobalOptions& global);
+Command add_eval_command(CLI::App& app, const GlobalOptions& global);
 
 }  // namespace sphc::cli

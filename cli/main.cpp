@@ -16,7 +16,7 @@ int main(int argc, char** argv) {
 
   const std::vector<Command> commands = {
       add_encode_command(app, global), add_decode_command(app, global), add_info_command(app, global),
-      add_models_command(app, global), add_metrics_command(app, global),
+      add_models_command(app, global), add_metrics_command(app, global), add_eval_command(app, global),
   };
   try {
     app.parse(argc, argv);

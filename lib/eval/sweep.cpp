@@ -145,6 +145,10 @@ SweepRow evaluate_row(const SweepInput& input, const std::string& spec, size_t b
   row.dataset = input.dataset;
   row.spec = spec;
   row.budget = budget;
+  if (!input.image) {
+    row.error = input.read_error.empty() ? "no image" : input.read_error;
+    return row;
+  }
   const SphericalImage& image = *input.image;
   const ModelContext context = context_for(options, budget, image.channels());
   // validate() showed that the spec builds at the largest budget; a spec that does not build

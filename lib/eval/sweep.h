@@ -34,6 +34,7 @@ struct SweepInput {
   std::string name;     // the path as given
   std::string dataset;  // the data set it belongs to: its parent folder's name (see dataset_of)
   std::shared_ptr<const SphericalImage> image;  // read once, shared by all rows
+  std::string read_error;  // when the input could not be read (image null): its rows fail with it
 };
 
 // "../data/hdr/sky.exr" -> "hdr", "../data/ndf/bunny/" -> "ndf", "sky.exr" -> "." .
