@@ -8,6 +8,9 @@ const Registry& Registry::instance() {
   static const Registry registry = [] {
     Registry r;
     register_grid_models(r);
+    register_wavelet_models(r);
+    register_poly_models(r);
+    register_mixture_models(r);
     return r;
   }();
   return registry;

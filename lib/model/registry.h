@@ -63,5 +63,8 @@ Result<std::unique_ptr<Model>> largest_within_budget(
 
 // Registration functions of the family folders.
 void register_grid_models(Registry& registry);
+void register_wavelet_models(Registry& registry);
+void register_poly_models(Registry& registry);
+void register_mixture_models(Registry& registry);
 
 }  // namespace sphc
