@@ -145,18 +145,21 @@ ModelFamily sh_family() {
   f.domains = {Domain::kSphere, Domain::kHemisphere};
   f.create = [](ModelParams& params, const ModelContext& context) -> Result<std::unique_ptr<Model>> {
     uint8_t variant = kSphere;
+    const auto hemi = params.get_choice("hemi", {"odd", "even", "lsq"});
     if (context.domain == Domain::kHemisphere) {
-      const auto hemi = params.get_choice("hemi", {"odd", "even", "lsq"});
       const std::string choice = hemi ? *hemi : kShDefaultHemi;
       variant = choice == "odd" ? kHemiOdd : choice == "even" ? kHemiEven : kHemiLsq;
-    } else if (params.has("hemi")) {
-      return Status::Invalid("sh: hemi= applies to the hemisphere domain only");
     }
     const int max_bands = variant == kHemiLsq ? kMaxShLeastSquaresBands : kMaxShBands;
-    return create_poly_model(params, context, {ModelKind::kSphericalHarmonics, max_bands}, variant != kHemiLsq,
-                             [&](int bands, PolyFit fit, PolyWindow window) {
-                               return make_sh_model(context, bands, fit, window, variant);
-                             });
+    auto model = create_poly_model(params, context, {ModelKind::kSphericalHarmonics, max_bands}, variant != kHemiLsq,
+                                   [&](int bands, PolyFit fit, PolyWindow window) {
+                                     return make_sh_model(context, bands, fit, window, variant);
+                                   });
+    // Checked after every key is read, so that this, not "unknown parameter", is reported.
+    if (context.domain == Domain::kSphere && params.has("hemi")) {
+      return Status::Invalid("sh: hemi= applies to the hemisphere domain only");
+    }
+    return model;
   };
   f.decode = [](format::ByteReader& config, const ModelContext& context) -> Result<std::unique_ptr<Model>> {
     return decode_poly_model(

@@ -42,9 +42,10 @@ TEST_CASE("SH is orthonormal on the sphere at 64 bands (all same-|m| pairs, rand
   const int bands = 64;
   const auto basis = make_sh_basis(bands);
   const SphereQuadrature q = exact_rule(bands, Domain::kSphere);
-  const Eigen::MatrixXd v = test::basis_values(*basis, q.directions);
+  // Points x functions, so that one function's values are contiguous.
+  const Eigen::MatrixXd v = test::basis_values(*basis, q.directions).transpose();
   const Eigen::Map<const Eigen::VectorXd> w(q.weights.data(), q.weights.size());
-  auto inner = [&](size_t i, size_t j) { return (v.row(i).array() * v.row(j).array() * w.transpose().array()).sum(); };
+  auto inner = [&](size_t i, size_t j) { return (v.col(i).array() * v.col(j).array() * w.array()).sum(); };
   double dev = 0;
   for (int m = 0; m < bands; ++m) {
     std::vector<size_t> group;
@@ -52,9 +53,9 @@ TEST_CASE("SH is orthonormal on the sphere at 64 bands (all same-|m| pairs, rand
       group.push_back(sh_index(l, m));
       if (m > 0) group.push_back(sh_index(l, -m));
     }
-    Eigen::MatrixXd sub(group.size(), v.cols());
-    for (size_t a = 0; a < group.size(); ++a) sub.row(a) = v.row(group[a]);
-    const Eigen::MatrixXd g = sub * w.asDiagonal() * sub.transpose();
+    Eigen::MatrixXd sub(v.rows(), group.size());
+    for (size_t a = 0; a < group.size(); ++a) sub.col(a) = v.col(group[a]);
+    const Eigen::MatrixXd g = sub.transpose() * w.asDiagonal() * sub;
     dev = std::max(dev, max_deviation_from_identity(g));
   }
   std::mt19937 rng(7);
