@@ -68,8 +68,18 @@ Result<std::unique_ptr<Model>> largest_within_budget(const std::string& family, 
                            ": its smallest configuration (" + smallest->spec() + ") needs " +
                            std::to_string(smallest_bytes) + " bytes");
   }
-  // Bisection on the monotone blob size: lo always fits, hi + 1 never does.
+  // Galloping then bisection on the monotone blob size. Probing only sizes up to twice the
+  // last fitting one keeps every probe's serialization O(budget): a first probe at hi / 2
+  // would serialize a payload of gigabytes for large grids.
   int good = lo, bad = hi + 1;
+  for (int n = std::max(lo + 1, 2 * lo); n <= hi; n = n > hi / 2 ? hi : 2 * n) {
+    if (model_blob_size(*make(n)) > budget) {
+      bad = n;
+      break;
+    }
+    good = n;
+    if (n == hi) break;
+  }
   while (bad - good > 1) {
     const int mid = good + (bad - good) / 2;
     if (model_blob_size(*make(mid)) <= budget) good = mid;
