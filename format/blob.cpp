@@ -42,7 +42,8 @@ std::vector<uint8_t> write_blob(const Blob& blob) {
 
 Result<Blob> read_blob(std::span<const uint8_t> bytes) {
   if (bytes.size() < 4 || std::memcmp(bytes.data(), kMagic, 4) != 0) {
-    if (bytes.size() < 4 && std::memcmp(bytes.data(), kMagic, bytes.size()) == 0) {
+    // An empty span may have a null data(), which memcmp must not see even for length 0.
+    if (bytes.size() < 4 && (bytes.empty() || std::memcmp(bytes.data(), kMagic, bytes.size()) == 0)) {
       return Status::Corrupt("truncated blob: " + std::to_string(bytes.size()) + " bytes, shorter than the magic");
     }
     return Status::Corrupt("not an sphc blob: bad magic (expected \"SPHC\")");
@@ -62,7 +63,10 @@ Result<Blob> read_blob(std::span<const uint8_t> bytes) {
   const uint8_t packed = r.u8();
   const uint64_t config_bytes = r.varint();
   const uint64_t payload_bytes = r.varint();
-  if (!r.ok()) return Status::Corrupt("truncated blob: the header ends after " + std::to_string(bytes.size()) + " bytes");
+  if (!r.ok()) {
+    if (!r.truncated()) return Status::Corrupt("bad blob header: " + r.status().message());
+    return Status::Corrupt("truncated blob: the header ends after " + std::to_string(bytes.size()) + " bytes");
+  }
 
   // Lengths first, so truncation and trailing bytes get their own messages, then the checksum
   // over everything before it, then the meaning of the fields.

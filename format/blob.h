@@ -32,8 +32,13 @@ struct Blob {
 
 // Bytes of a blob with the given config and payload sizes, header and checksum included.
 size_t blob_size(size_t config_bytes, size_t payload_bytes);
-// Bytes that are not payload: everything blob_size() adds around it.
-inline size_t blob_overhead(size_t config_bytes) { return blob_size(config_bytes, 0); }
+// Bytes that are not payload: everything blob_size() adds around a payload of payload_bytes
+// (the payload length's varint grows with it: 1 byte below 128, 2 below 16384, ...).
+inline size_t blob_overhead(size_t config_bytes, size_t payload_bytes) {
+  return blob_size(config_bytes, payload_bytes) - payload_bytes;
+}
+// The overhead around an empty payload: a lower bound, payload_bytes >= 128 add 1 to 9 bytes.
+inline size_t blob_overhead(size_t config_bytes) { return blob_overhead(config_bytes, 0); }
 
 std::vector<uint8_t> write_blob(const Blob& blob);
 

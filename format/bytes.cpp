@@ -37,6 +37,7 @@ size_t varint_size(uint64_t v) {
 bool ByteReader::need(size_t n) {
   if (!status_.ok()) return false;
   if (remaining() < n) {
+    truncated_ = true;
     status_ = Status::Corrupt(what_ + " is truncated: needed " + std::to_string(n) + " more bytes at offset " +
                               std::to_string(pos_) + ", " + std::to_string(remaining()) + " left");
     return false;
@@ -72,7 +73,15 @@ uint64_t ByteReader::varint() {
     if (!ok()) return 0;
     if (shift == 63 && b > 1) break;
     v |= static_cast<uint64_t>(b & 0x7F) << shift;
-    if ((b & 0x80) == 0) return v;
+    if ((b & 0x80) == 0) {
+      // A final zero byte after the first adds nothing: an overlong encoding. Refusing it keeps
+      // one value one encoding, so decode -> encode reproduces the blob byte for byte.
+      if (b == 0 && shift > 0) {
+        fail("varint is not minimally encoded");
+        return 0;
+      }
+      return v;
+    }
   }
   fail("varint is longer than 64 bits");
   return 0;

@@ -54,6 +54,8 @@ class ByteReader {
   // Marks the reader failed with a message about `field`, e.g. a value out of range.
   void fail(const std::string& message);
   bool ok() const { return status_.ok(); }
+  // True when the first error was a read past the end (rather than a bad value).
+  bool truncated() const { return truncated_; }
   // The first error, or, when `must_be_empty`, an error for unread trailing bytes.
   Status finish(bool must_be_empty = true) const;
   const Status& status() const { return status_; }
@@ -64,6 +66,7 @@ class ByteReader {
   size_t pos_ = 0;
   std::string what_;
   Status status_;
+  bool truncated_ = false;
 };
 
 }  // namespace sphc::format

@@ -13,3 +13,13 @@ foreach(source ${SPHC_FUZZ_SOURCES})
   endif()
   target_link_libraries(${name} PRIVATE sphc::lib sphc_warnings)
 endforeach()
+
+# Replaying the seed corpus (golden blobs and damaged variants) is a ctest test, so every
+# ordinary build checks that the decoder refuses or round-trips each of them without a crash.
+if(SPHC_BUILD_TESTS AND TARGET blob_decode_fuzzer)
+  if(SPHC_LIBFUZZER)
+    add_test(NAME fuzz.blob_decode.corpus COMMAND blob_decode_fuzzer -runs=0 ${CMAKE_CURRENT_SOURCE_DIR}/corpus)
+  else()
+    add_test(NAME fuzz.blob_decode.corpus COMMAND blob_decode_fuzzer ${CMAKE_CURRENT_SOURCE_DIR}/corpus)
+  endif()
+endif()

@@ -6,6 +6,8 @@ file(GLOB_RECURSE SPHC_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR
 add_executable(sphc_tests ${SPHC_TEST_SOURCES})
 target_include_directories(sphc_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(sphc_tests PRIVATE sphc::lib Catch2::Catch2 OpenImageIO::OpenImageIO sphc_warnings)
+# Imath's half is the reference for core/half.h (tests/core/test_half.cpp).
+target_link_libraries(sphc_tests PRIVATE Imath::Imath)
 target_compile_definitions(sphc_tests PRIVATE
   SPHC_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
   SPHC_BINARY="$<TARGET_FILE:sphc>")

@@ -1,0 +1,23 @@
+// The wavelet families (survey Sec. 3.8); register_wavelet_models (registry.h) adds them all.
+#pragma once
+
+#include <cstddef>
+
+#include "model/registry.h"
+#include "target/target.h"
+
+namespace sphc {
+
+ModelFamily haar_family();
+ModelFamily linear_wavelet_family();
+ModelFamily wavelet2d_family();
+
+// Split levels used when a spec does not give `levels`: the smallest L whose 20 * 4^L finest
+// cells number at least half the target's samples (about one to two samples per cell), capped
+// at kMaxAutoLevels so that the dense analysis stays below ~100 MB.
+inline constexpr int kMaxAutoLevels = 8;
+// The most levels a fit accepts (`levels=` key); blobs may announce up to kMaxWaveletLevels.
+inline constexpr int kMaxFitLevels = 9;
+int auto_wavelet_levels(const Target& target);
+
+}  // namespace sphc
