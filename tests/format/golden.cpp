@@ -6,6 +6,7 @@
 #include <stdexcept>
 
 #include "codec/codec.h"
+#include "format/crc32.h"
 #include "image/spherical_image.h"
 #include "model/registry.h"
 #include "target/target.h"
@@ -60,6 +61,13 @@ void write_bytes(const std::string& path, const std::vector<uint8_t>& bytes) {
 bool update_golden_requested() {
   const char* v = std::getenv("SPHC_UPDATE_GOLDEN");
   return v != nullptr && std::string(v) == "1";
+}
+
+std::vector<uint8_t> with_fixed_crc(std::vector<uint8_t> bytes) {
+  const size_t at = bytes.size() - 4;
+  const uint32_t c = format::crc32(std::span<const uint8_t>(bytes).first(at));
+  for (int i = 0; i < 4; ++i) bytes[at + i] = static_cast<uint8_t>(c >> (8 * i));
+  return bytes;
 }
 
 }  // namespace sphc::test

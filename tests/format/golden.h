@@ -32,5 +32,8 @@ std::string golden_path(const GoldenCase& c);
 std::vector<uint8_t> read_bytes(const std::string& path);  // empty when the file is missing
 void write_bytes(const std::string& path, const std::vector<uint8_t>& bytes);
 bool update_golden_requested();
+// Rewrites the trailing checksum, so that a deliberately altered blob passes the CRC and reaches
+// the check under test.
+std::vector<uint8_t> with_fixed_crc(std::vector<uint8_t> bytes);
 
 }  // namespace sphc::test

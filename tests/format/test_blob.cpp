@@ -26,15 +26,6 @@ Blob sample_blob() {
   return b;
 }
 
-// Rewrites the trailing checksum so that a deliberately altered blob passes the CRC and reaches
-// the check under test.
-std::vector<uint8_t> with_fixed_crc(std::vector<uint8_t> bytes) {
-  const size_t at = bytes.size() - 4;
-  const uint32_t c = crc32(std::span<const uint8_t>(bytes).first(at));
-  for (int i = 0; i < 4; ++i) bytes[at + i] = static_cast<uint8_t>(c >> (8 * i));
-  return bytes;
-}
-
 std::vector<uint8_t> golden_cube_blob() {
   const auto cases = test::golden_cases();
   auto bytes = test::read_bytes(test::golden_path(cases.back()));
@@ -90,7 +81,7 @@ TEST_CASE("blob frame matches the byte layout of SPEC.md", "[format]") {
   expected.insert(expected.end(), b.config.begin(), b.config.end());
   expected.insert(expected.end(), b.payload.begin(), b.payload.end());
   expected.resize(expected.size() + 4);
-  CHECK(with_fixed_crc(expected) == bytes);
+  CHECK(test::with_fixed_crc(expected) == bytes);
   // The CRC is stored little-endian and covers everything before it.
   const uint32_t crc = crc32(std::span<const uint8_t>(bytes).first(bytes.size() - 4));
   CHECK(bytes[bytes.size() - 4] == static_cast<uint8_t>(crc));
@@ -163,7 +154,7 @@ TEST_CASE("blob reader: unsupported format versions", "[format]") {
   for (uint8_t version : {uint8_t{0}, uint8_t{2}, uint8_t{255}}) {
     auto bytes = write_blob(sample_blob());
     bytes[4] = version;
-    auto r = read_blob(with_fixed_crc(bytes));
+    auto r = read_blob(test::with_fixed_crc(bytes));
     REQUIRE_FALSE(r.ok());
     CHECK(r.status().message() ==
           "unsupported format version " + std::to_string(version) + " (this build reads versions 1 to 1)");
@@ -181,7 +172,7 @@ TEST_CASE("blob reader: unknown model kind with a valid checksum", "[format]") {
   for (uint8_t kind : {uint8_t{0}, uint8_t{10}, uint8_t{25}, uint8_t{42}, uint8_t{63}}) {
     auto bytes2 = write_blob(b);
     bytes2[5] = kind;
-    CHECK_THAT(read_blob(with_fixed_crc(bytes2)).status().message(), Catch::StartsWith("unknown model kind"));
+    CHECK_THAT(read_blob(test::with_fixed_crc(bytes2)).status().message(), Catch::StartsWith("unknown model kind"));
   }
 }
 
@@ -208,7 +199,7 @@ TEST_CASE("blob reader: reserved bits, unknown domain and precision, model versi
   auto with_packed = [&](uint8_t packed) {
     auto bytes = good;
     bytes[7] = packed;
-    return read_blob(with_fixed_crc(bytes));
+    return read_blob(test::with_fixed_crc(bytes));
   };
   CHECK(with_packed(0x35 | 0x40).status().message() == "reserved header bits are set");
   CHECK(with_packed(0x35 | 0x80).status().message() == "reserved header bits are set");
@@ -219,7 +210,7 @@ TEST_CASE("blob reader: reserved bits, unknown domain and precision, model versi
   CHECK(with_packed(0x05).ok());  // one channel
   auto bytes = good;
   bytes[6] = 0;
-  CHECK(read_blob(with_fixed_crc(bytes)).status().message() == "model version 0 is invalid");
+  CHECK(read_blob(test::with_fixed_crc(bytes)).status().message() == "model version 0 is invalid");
 }
 
 TEST_CASE("blob reader: hostile lengths are refused before any allocation", "[format]") {
@@ -246,5 +237,5 @@ TEST_CASE("blob reader: hostile lengths are refused before any allocation", "[fo
   std::vector<uint8_t> overlong = header_bytes(1, 0x20, 0, 0);
   overlong.resize(8);
   overlong.insert(overlong.end(), {0x80, 0x00, 0x00, 0, 0, 0, 0});
-  CHECK_THAT(read_blob(with_fixed_crc(overlong)).status().message(), Catch::Contains("not minimally encoded"));
+  CHECK_THAT(read_blob(test::with_fixed_crc(overlong)).status().message(), Catch::Contains("not minimally encoded"));
 }

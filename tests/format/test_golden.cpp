@@ -21,13 +21,6 @@ using namespace sphc::test;
 
 namespace {
 
-std::vector<uint8_t> with_fixed_crc(std::vector<uint8_t> bytes) {
-  const size_t at = bytes.size() - 4;
-  const uint32_t c = format::crc32(std::span<const uint8_t>(bytes).first(at));
-  for (int i = 0; i < 4; ++i) bytes[at + i] = static_cast<uint8_t>(c >> (8 * i));
-  return bytes;
-}
-
 std::vector<uint8_t> frame(uint8_t kind, uint8_t packed, const std::vector<uint8_t>& config,
                            const std::vector<uint8_t>& payload) {
   format::ByteWriter w;
