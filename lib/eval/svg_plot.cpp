@@ -79,28 +79,51 @@ Axis make_axis(const std::vector<double>& values, bool log) {
   const double pad = 0.06 * (hi - lo);
   axis.lo = lo - pad;
   axis.hi = hi + pad;
+  auto linear_ticks = [](double lo_value, double hi_value, std::vector<Tick>* out) {
+    const double raw = (hi_value - lo_value) / 5;
+    const double p = std::pow(10.0, std::floor(std::log10(raw)));
+    const double step = raw / p < 1.5 ? p : raw / p < 3.5 ? 2 * p : raw / p < 7.5 ? 5 * p : 10 * p;
+    for (double v = std::ceil(lo_value / step) * step; v <= hi_value + 1e-9 * step; v += step) {
+      out->push_back({std::abs(v) < 1e-12 * step ? 0.0 : v, true});
+    }
+  };
   if (log) {
-    // Decades, then 2 and 5 when few decades are visible, then every integer multiple.
+    // Decades; 2 and 5 as well when few decades are visible; every multiple as minor ticks.
     const int d0 = static_cast<int>(std::floor(axis.lo)), d1 = static_cast<int>(std::ceil(axis.hi));
-    const bool dense = axis.hi - axis.lo < 1.6;
-    const bool medium = axis.hi - axis.lo < 3.5;
+    const double span = axis.hi - axis.lo;
+    int labeled = 0;
     for (int d = d0; d <= d1; ++d) {
       for (int m = 1; m <= 9; ++m) {
         const double v = m * std::pow(10.0, d);
         const double u = std::log10(v);
         if (u < axis.lo || u > axis.hi) continue;
-        const bool major = m == 1 || ((dense || medium) && m == 2) || ((dense || medium) && m == 5) || dense;
+        const bool major = m == 1 || (span < 3.5 && (m == 2 || m == 5));
         axis.ticks.push_back({v, major});
+        labeled += major;
+      }
+    }
+    if (labeled < 3) {
+      // Less than a decade: evenly spaced round values, placed on the log scale.
+      std::vector<Tick> ticks;
+      linear_ticks(std::pow(10.0, axis.lo), std::pow(10.0, axis.hi), &ticks);
+      for (const Tick& t : ticks) {
+        if (t.value > 0) axis.ticks.push_back(t);
       }
     }
   } else {
-    const double raw = (axis.hi - axis.lo) / 5;
-    const double p = std::pow(10.0, std::floor(std::log10(raw)));
-    const double step = raw / p < 1.5 ? p : raw / p < 3.5 ? 2 * p : raw / p < 7.5 ? 5 * p : 10 * p;
-    for (double v = std::ceil(axis.lo / step) * step; v <= axis.hi + 1e-9 * step; v += step) {
-      axis.ticks.push_back({std::abs(v) < 1e-12 * step ? 0.0 : v, true});
+    linear_ticks(axis.lo, axis.hi, &axis.ticks);
+  }
+  // Increasing, one tick per value (labeled wins), so that label spacing can be checked in order.
+  std::sort(axis.ticks.begin(), axis.ticks.end(), [](const Tick& a, const Tick& b) { return a.value < b.value; });
+  std::vector<Tick> merged;
+  for (const Tick& t : axis.ticks) {
+    if (!merged.empty() && std::abs(merged.back().value - t.value) <= 1e-9 * std::abs(t.value)) {
+      merged.back().labeled = merged.back().labeled || t.labeled;
+    } else {
+      merged.push_back(t);
     }
   }
+  axis.ticks = std::move(merged);
   return axis;
 }
 
@@ -152,8 +175,12 @@ void draw_chart(std::ostringstream& out, const Chart& chart, double ox, double o
       << "\" text-anchor=\"middle\" font-size=\"14\" font-weight=\"bold\">" << xml_escape(chart.title) << "</text>\n";
   // Grid and ticks.
   out << "<g class=\"axis x-axis\" font-size=\"11\" fill=\"#222\">\n";
-  for (const Tick& t : ax.ticks) {
+  // Labels that would overlap their left neighbour are dropped (the tick stays).
+  double last_label_x = -1e9;
+  for (Tick t : ax.ticks) {
     const double x = px(t.value);
+    if (t.labeled && x - last_label_x < 34) t.labeled = false;
+    if (t.labeled) last_label_x = x;
     out << "<line x1=\"" << fmt(x) << "\" y1=\"" << fmt(top) << "\" x2=\"" << fmt(x) << "\" y2=\"" << fmt(top + height)
         << "\" stroke=\"" << (t.labeled ? "#d8d8d8" : "#efefef") << "\" stroke-width=\"1\"/>\n";
     out << "<line x1=\"" << fmt(x) << "\" y1=\"" << fmt(top + height) << "\" x2=\"" << fmt(x) << "\" y2=\""
@@ -166,8 +193,11 @@ void draw_chart(std::ostringstream& out, const Chart& chart, double ox, double o
   out << "<text class=\"axis-label\" x=\"" << fmt(left + width / 2) << "\" y=\"" << fmt(top + height + 38)
       << "\" text-anchor=\"middle\" font-size=\"12\">" << xml_escape(chart.x_label) << "</text>\n</g>\n";
   out << "<g class=\"axis y-axis\" font-size=\"11\" fill=\"#222\">\n";
-  for (const Tick& t : ay.ticks) {
+  double last_label_y = 1e9;
+  for (Tick t : ay.ticks) {
     const double y = py(t.value);
+    if (t.labeled && last_label_y - y < 16) t.labeled = false;
+    if (t.labeled) last_label_y = y;
     out << "<line x1=\"" << fmt(left) << "\" y1=\"" << fmt(y) << "\" x2=\"" << fmt(left + width) << "\" y2=\"" << fmt(y)
         << "\" stroke=\"" << (t.labeled ? "#d8d8d8" : "#efefef") << "\" stroke-width=\"1\"/>\n";
     out << "<line x1=\"" << fmt(left - (t.labeled ? 5 : 3)) << "\" y1=\"" << fmt(y) << "\" x2=\"" << fmt(left)

@@ -1,6 +1,7 @@
 #include "eval/sweep.h"
 
 #include <algorithm>
+#include <cmath>
 #include <atomic>
 #include <chrono>
 #include <filesystem>
@@ -30,27 +31,33 @@ ModelContext context_for(const SweepOptions& options, size_t budget, int channel
   return context;
 }
 
-// Mean time of one eval() over the direction set, repeated until min_seconds have passed so
-// that the clock's resolution does not matter for fast models.
+// Mean time of one eval() over the direction set. Each trial repeats the set until min_seconds
+// have passed (the clock's resolution does not matter for fast models); the fastest of
+// kTrials is kept, since interference from other processes only ever adds time.
 double time_lookup_ns(const Model& model, const std::vector<Vec3>& directions, double min_seconds) {
+  constexpr int kTrials = 5;
   if (directions.empty()) return 0;
   std::vector<float> out(static_cast<size_t>(model.channels()));
   float sink = 0;
-  size_t evaluations = 0;
-  const auto start = std::chrono::steady_clock::now();
-  double elapsed = 0;
-  do {
-    for (const Vec3& d : directions) {
-      model.eval(d, out.data());
-      sink += out[0];
-    }
-    evaluations += directions.size();
-    elapsed = seconds_since(start);
-  } while (elapsed < min_seconds);
+  double best = INFINITY;
+  for (int trial = 0; trial < kTrials; ++trial) {
+    size_t evaluations = 0;
+    const auto start = std::chrono::steady_clock::now();
+    double elapsed = 0;
+    do {
+      for (const Vec3& d : directions) {
+        model.eval(d, out.data());
+        sink += out[0];
+      }
+      evaluations += directions.size();
+      elapsed = seconds_since(start);
+    } while (elapsed < min_seconds);
+    best = std::min(best, elapsed * 1e9 / static_cast<double>(evaluations));
+  }
   // Keeps the loop from being optimized away.
   static std::atomic<float> keep{0};
   keep.store(sink, std::memory_order_relaxed);
-  return elapsed * 1e9 / static_cast<double>(evaluations);
+  return best;
 }
 
 struct Measured {

@@ -9,7 +9,7 @@
 //                          (decode_blob + render_like), seconds
 //   lookup_ns              mean wall time of one Model::eval on one thread over a fixed set of
 //                          pseudo-random directions in the domain (seeded, the same for every
-//                          row), nanoseconds
+//                          row), the fastest of 5 trials, nanoseconds
 // Timings are wall-clock and depend on the machine and on what runs beside the sweep (--jobs);
 // everything else is deterministic: the same inputs and options give the same rows in the same
 // order (input-major, then spec, then budget) for any number of jobs.
@@ -49,7 +49,7 @@ struct SweepOptions {
   int jobs = 1;                    // rows evaluated at once
   int threads = 0;                 // threads of each row's fit and rendering; 0: cores / jobs
   int lookup_directions = 4096;
-  double lookup_min_seconds = 0.002;  // lookups are repeated over the set until this much time
+  double lookup_min_seconds = 0.002;  // each trial repeats the set until this much time
 };
 
 // Checks the options and that every spec builds for the domain at the largest budget; the
