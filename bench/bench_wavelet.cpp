@@ -1,0 +1,92 @@
+// Wavelet lookup cost per direction (survey Sec. 3.8: O(f + l)) and encode time.
+// Lookups use a synthetic HDR-like map so the benchmark runs without ../shared/data; the
+// encode benchmark uses a real map when present.
+#include <benchmark/benchmark.h>
+
+#include <cmath>
+#include <filesystem>
+
+#include "codec/encode.h"
+#include "core/point_sets.h"
+#include "image/io.h"
+#include "model/registry.h"
+#include "target/target.h"
+
+namespace sphc {
+namespace {
+
+SphericalImage synthetic_sky() {
+  SphericalImage image = SphericalImage::equirect(512, 256, 3);
+  const Vec3 sun = normalize(Vec3(0.4, -0.2, 0.6));
+  image.fill([&](const Vec3& d, float* out) {
+    for (int c = 0; c < 3; ++c) out[c] = static_cast<float>(std::exp(500 * (dot(d, sun) - 1)) * 5000 + 0.5 + 0.3 * d.z);
+  });
+  return image;
+}
+
+std::unique_ptr<Model> fitted(const std::string& spec, size_t budget) {
+  static const SphericalImage image = synthetic_sky();
+  static const Target target(image, Domain::kSphere);
+  ModelContext context;
+  context.budget = budget;
+  context.precision = Precision::kF16;
+  auto model = Registry::instance().create(spec, context);
+  if (!model.ok() || !model.value()->fit(target, FitOptions{}, nullptr).ok()) return nullptr;
+  return std::move(model.value());
+}
+
+void BM_Lookup(benchmark::State& state, const std::string& spec) {
+  auto model = fitted(spec, static_cast<size_t>(state.range(0)));
+  if (!model) {
+    state.SkipWithError("fit failed");
+    return;
+  }
+  const auto dirs = golden_ratio_points(4096);
+  float out[3];
+  size_t i = 0;
+  for (auto _ : state) {
+    model->eval(dirs[i++ & 4095], out);
+    benchmark::DoNotOptimize(out);
+  }
+  state.counters["depth_levels"] = model->describe().value("levels", 0);
+}
+
+void BM_Encode(benchmark::State& state, const std::string& spec) {
+  const std::string path = SPHC_SOURCE_DIR "/../shared/data/hdr/blender-sunrise.exr";
+  SphericalImage image;
+  if (std::filesystem::exists(path)) {
+    auto loaded = read_spherical_image(path);
+    if (loaded.ok()) image = std::move(loaded->image);
+  }
+  if (image.empty()) image = synthetic_sky();
+  EncodeOptions options;
+  options.spec = spec;
+  options.context.budget = static_cast<size_t>(state.range(0));
+  options.context.precision = Precision::kF16;
+  options.measure = false;
+  for (auto _ : state) {
+    auto result = encode_image(image, options);
+    if (!result.ok()) {
+      state.SkipWithError("encode failed");
+      return;
+    }
+    benchmark::DoNotOptimize(result->blob.data());
+  }
+  state.counters["pixels"] = static_cast<double>(image.pixel_count());
+}
+
+}  // namespace
+
+BENCHMARK_CAPTURE(BM_Lookup, haar, std::string("haar"))->Arg(4096)->Arg(16384);
+BENCHMARK_CAPTURE(BM_Lookup, linear_lift, std::string("wavelet-linear:lift=1"))->Arg(4096)->Arg(16384);
+BENCHMARK_CAPTURE(BM_Lookup, linear_nolift, std::string("wavelet-linear:lift=0"))->Arg(16384);
+BENCHMARK_CAPTURE(BM_Lookup, wavelet2d_cube_cdf97, std::string("wavelet2d:map=cube,basis=cdf97"))->Arg(16384);
+BENCHMARK_CAPTURE(BM_Lookup, cube, std::string("cube"))->Arg(16384);
+BENCHMARK_CAPTURE(BM_Encode, haar, std::string("haar"))->Arg(8192)->Unit(benchmark::kMillisecond)->Iterations(2);
+BENCHMARK_CAPTURE(BM_Encode, linear_lift, std::string("wavelet-linear:lift=1"))->Arg(8192)->Unit(benchmark::kMillisecond)->Iterations(2);
+BENCHMARK_CAPTURE(BM_Encode, wavelet2d_cube_cdf97, std::string("wavelet2d:map=cube,basis=cdf97"))->Arg(8192)->Unit(benchmark::kMillisecond)->Iterations(2);
+BENCHMARK_CAPTURE(BM_Encode, cube, std::string("cube"))->Arg(8192)->Unit(benchmark::kMillisecond)->Iterations(2);
+
+}  // namespace sphc
+
+BENCHMARK_MAIN();
