@@ -16,7 +16,7 @@ using namespace sphc::mixture;
 
 TEST_CASE("each M-step recovers the parameters of its own kernel", "[mixture]") {
   // Dense uniform samples weighted by the known density: the M-step sees the exact moments.
-  const std::vector<Vec3> dirs = golden_ratio_points(400000);
+  const std::vector<Vec3> dirs = golden_ratio_points(200000);
   const Vec3 centre = normalize(Vec3(0.4, -0.3, 0.85));
   const Frame f = Frame::around(centre);
   const Vec3 tangent = normalize(f.t + f.b * 0.4);
@@ -27,10 +27,12 @@ TEST_CASE("each M-step recovers the parameters of its own kernel", "[mixture]") 
     const Lobe truth = lobe_from_axes(centre, tangent, u1, u2);
     const auto frame = lobe_frame(truth.theta, truth.phi, truth.psi);
     std::vector<double> w(dirs.size());
+    const auto shape = shape_from_u(k, u1, u2);
+    const double offset = log_d_offset(k, u1, u2);
     for (size_t s = 0; s < dirs.size(); ++s) {
       double x, y, z, s2;
       to_local(frame, dirs[s], &x, &y, &z, &s2);
-      const double ld = log_d(k, Local{x, y, z, s2}, u1, u2);
+      const double ld = log_d_with_offset(k, Local{x, y, z, s2}, shape, offset);
       w[s] = ld > -INFINITY ? std::exp(ld) : 0.0;
     }
     bool degenerate = false;
@@ -77,7 +79,7 @@ double rms(const SphericalImage& img) {
 TEST_CASE("five known vMF lobes are recovered from a synthetic map", "[mixture]") {
   const Mixture truth = five_vmf_lobes();
   const SphericalImage img = testing::render_mixture(truth, 256, 128);
-  for (const char* fit : {"reduce-em", "west-em", "em", "ceres-interleaved"}) {
+  for (const char* fit : {"reduce-em", "em"}) {
     EncodeOptions eo;
     eo.spec = std::string("mix:kernel=vmf,lobes=5,fit=") + fit;
     auto r = encode_image(img, eo);

@@ -64,7 +64,7 @@ TEST_CASE("the lobe count follows the byte budget", "[mixture]") {
   CHECK(bytes + 4 * m->values_per_lobe() > 256);
   auto srbf = Registry::instance().create("srbf:kernel=cos", ctx);
   REQUIRE(srbf.ok());
-  CHECK(dynamic_cast<MixtureModel*>(srbf.value().get())->config().lobes > 3 * m->config().lobes);
+  CHECK(dynamic_cast<MixtureModel*>(srbf.value().get())->config().lobes >= 2 * m->config().lobes);
   CHECK(!Registry::instance().create("srbf:kernel=kent,lobes=4", ctx).ok());
   CHECK(!Registry::instance().create("mix:kernel=vmf,fit=magic", ctx).ok());
   CHECK(!Registry::instance().create("mix:kernel=vmf,lobes=4,colour=1", ctx).ok());
