@@ -141,23 +141,19 @@ double chart_cell_solid_angle(const ChartMapping& mapping, int chart, double x0,
 }
 
 AreaDeviation limit_area_deviation(const ChartMapping& mapping, double domain_solid_angle, int samples) {
-  const double mean = domain_solid_angle / mapping.chart_count();
-  const double h = 1e-6;
+  // Cells of a samples x samples grid: their solid angle (two spherical triangles; the cell
+  // sides are nearly great circles at this size) over the mean. Cells rather than a Jacobian
+  // because several maps are not differentiable on lines (concentric diagonals, poles, folds).
+  const double mean = domain_solid_angle / mapping.chart_count() / (static_cast<double>(samples) * samples);
   AreaDeviation result{1e300, 0};
   for (int c = 0; c < mapping.chart_count(); ++c) {
-    for (int b = 0; b <= samples; ++b) {
-      for (int a = 0; a <= samples; ++a) {
-        const double x = static_cast<double>(a) / samples, y = static_cast<double>(b) / samples;
-        double density = 0;
-        if (mapping.covers(c, x, y)) {
-          const double xa = std::max(0.0, x - h), xb = std::min(1.0, x + h);
-          const double ya = std::max(0.0, y - h), yb = std::min(1.0, y + h);
-          const Vec3 dx = (mapping.position(c, xb, y) - mapping.position(c, xa, y)) / (xb - xa);
-          const Vec3 dy = (mapping.position(c, x, yb) - mapping.position(c, x, ya)) / (yb - ya);
-          density = length(cross(dx, dy));
-        }
-        result.min = std::min(result.min, density / mean);
-        result.max = std::max(result.max, density / mean);
+    for (int b = 0; b < samples; ++b) {
+      for (int a = 0; a < samples; ++a) {
+        const double x0 = static_cast<double>(a) / samples, x1 = static_cast<double>(a + 1) / samples;
+        const double y0 = static_cast<double>(b) / samples, y1 = static_cast<double>(b + 1) / samples;
+        const double ratio = chart_cell_solid_angle(mapping, c, x0, x1, y0, y1, 4) / mean;
+        result.min = std::min(result.min, ratio);
+        result.max = std::max(result.max, ratio);
       }
     }
   }

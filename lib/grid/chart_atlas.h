@@ -85,11 +85,10 @@ double spherical_triangle_area(const Vec3& a, const Vec3& b, const Vec3& c);
 double chart_cell_solid_angle(const ChartMapping& mapping, int chart, double x0, double x1, double y0, double y1,
                               int subdivisions);
 
-// The survey's area deviation (Sec. 2.2) in the limit of infinite resolution: the extreme
-// ratios of the mapping's solid-angle density |dp/dx x dp/dy| to its mean, sampled at
-// (samples + 1)^2 points per chart including the borders (one-sided differences there). The
-// mean density is domain_solid_angle / chart_count per unit chart area, so unused chart area
-// (covers() false) counts as density 0, as the survey's pixels in a disc's corners do.
+// The survey's area deviation (Sec. 2.2) approximating its limit: the extreme ratios of cell
+// solid angle to the mean over a samples x samples grid on every chart (e.g. 256: the pixels
+// of a 256^2-per-chart map). Uncovered cells (covers() false at the centre) count zero, as the
+// survey's pixels in a disc's corners do.
 struct AreaDeviation {
   double min = 0, max = 0;
 };

@@ -166,9 +166,9 @@ class HealpixModel final : public GridModel {
     auto j = GridModel::describe();
     j["nside"] = nside_;
     j["ordering"] = "ring";
-    const AreaDeviation a = limit_area_deviation(mapping_, kFourPi, 256);
+    const AreaDeviation a = limit_area_deviation(mapping_, kFourPi, 128);
     j["area_deviation"] = {a.min, a.max};
-    j["area_deviation_resolution"] = "limit: solid-angle density at 257^2 points per face";
+    j["area_deviation_resolution"] = "cells of a 128^2 grid (4^2-point quadrature each) per face";
     return j;
   }
 

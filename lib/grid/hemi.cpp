@@ -158,9 +158,9 @@ class HemiModel final : public GridModel {
     j["size"] = size_;
     j["proj"] = name_of(projection_);
     j["square"] = name_of(square_);
-    const AreaDeviation a = limit_area_deviation(mapping_, domain_solid_angle(context().domain), 512);
+    const AreaDeviation a = limit_area_deviation(mapping_, domain_solid_angle(context().domain), 128);
     j["area_deviation"] = {a.min, a.max};
-    j["area_deviation_resolution"] = "limit: solid-angle density at 513^2 points per chart";
+    j["area_deviation_resolution"] = "cells of a 128^2 grid (4^2-point quadrature each) per chart";
     return j;
   }
 

@@ -86,9 +86,9 @@ class IsocubeModel final : public GridModel {
   nlohmann::json describe() const override {
     auto j = GridModel::describe();
     j["face_size"] = size_;
-    const AreaDeviation a = limit_area_deviation(mapping_, kFourPi, 256);
+    const AreaDeviation a = limit_area_deviation(mapping_, kFourPi, 128);
     j["area_deviation"] = {a.min, a.max};
-    j["area_deviation_resolution"] = "limit: solid-angle density at 257^2 points per face";
+    j["area_deviation_resolution"] = "cells of a 128^2 grid (4^2-point quadrature each) per face";
     return j;
   }
 

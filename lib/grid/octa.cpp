@@ -83,9 +83,9 @@ class OctaModel final : public GridModel {
   nlohmann::json describe() const override {
     auto j = GridModel::describe();
     j["size"] = size_;
-    const AreaDeviation a = limit_area_deviation(mapping_, domain_solid_angle(context().domain), 512);
+    const AreaDeviation a = limit_area_deviation(mapping_, domain_solid_angle(context().domain), 128);
     j["area_deviation"] = {a.min, a.max};
-    j["area_deviation_resolution"] = "limit: solid-angle density at 513^2 points";
+    j["area_deviation_resolution"] = "cells of a 128^2 grid (4^2-point quadrature each)";
     return j;
   }
 

@@ -85,9 +85,9 @@ class PolarModel final : public GridModel, private ChartMapping {
     j["columns"] = columns_;
     j["rows"] = rows_;
     j["poles"] = hemi_ ? 1 : 2;
-    const AreaDeviation a = limit_area_deviation(*this, domain_solid_angle(context().domain), 512);
+    const AreaDeviation a = limit_area_deviation(*this, domain_solid_angle(context().domain), 128);
     j["area_deviation"] = {a.min, a.max};
-    j["area_deviation_resolution"] = "limit: solid-angle density at 513^2 points";
+    j["area_deviation_resolution"] = "cells of a 128^2 grid (4^2-point quadrature each)";
     return j;
   }
 
