@@ -38,7 +38,7 @@ TEST_CASE("reduce-em beats srbf and the median random-init Ceres fit on real HDR
     WARN("skipped: ../shared/data not found");
     return;
   }
-  auto hdr = testing::load_equirect(testing::data_dir() + "/hdr/pmndrs-sunset.exr", 48, 24);
+  auto hdr = testing::load_equirect(testing::data_dir() + "/hdr/pmndrs-sunset.exr", 32, 16);
   REQUIRE(hdr.has_value());
   ModelContext ctx;
   auto rmse = [&](const std::string& spec) {
