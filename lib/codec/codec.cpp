@@ -1,5 +1,7 @@
 #include "codec/codec.h"
 
+#include <algorithm>
+
 #include "model/registry.h"
 
 namespace sphc {
@@ -26,6 +28,11 @@ Result<DecodedBlob> decode_blob(std::span<const uint8_t> bytes) {
   const ModelFamily* family = Registry::instance().find(h.kind);
   if (family == nullptr) {
     return Status::Corrupt("model kind " + std::string(format::to_string(h.kind)) + " is not available in this build");
+  }
+  // An encoder never writes a domain its family does not support, so such a blob is corrupt.
+  if (std::find(family->domains.begin(), family->domains.end(), h.domain) == family->domains.end()) {
+    return Status::Corrupt(family->name + " blob on the " + std::string(to_string(h.domain)) +
+                           " domain, which the model does not support");
   }
   ModelContext context;
   context.domain = h.domain;

@@ -25,8 +25,10 @@ Spherical to_spherical(const Vec3& d);
 Vec3 from_spherical(double theta, double phi);
 inline Vec3 from_spherical(const Spherical& s) { return from_spherical(s.theta, s.phi); }
 
-// An orthonormal frame (t, b, c) around the unit vector c, continuous except at c = -z
-// (Duff et al. 2017, "Building an orthonormal basis, revisited").
+// A right-handed orthonormal frame (t, b, c) around the unit vector c (Duff et al. 2017,
+// "Building an orthonormal basis, revisited"). Singularity-free, but t and b jump where c.z
+// changes sign (the method branches on sign(c.z)): do not rely on the tangents' azimuth being
+// continuous across the equator.
 struct Frame {
   Vec3 t, b, c;
   static Frame around(const Vec3& c);

@@ -202,6 +202,10 @@ TEST_CASE("decode_blob: cube config and payload errors behind a valid checksum",
     half_payload[5] = 0x7C;  // value 2 = f16 0x7C00 (+Inf)
     CHECK_THAT(decode_blob(frame(cube, 0x04, {1}, half_payload)).status().message(), Catch::Contains("not finite"));
   }
+  SECTION("a domain the family does not support") {
+    CHECK(decode_blob(frame(cube, 0x01, {1}, std::vector<uint8_t>(24, 0))).status().message() ==
+          "cube blob on the hemi domain, which the model does not support");
+  }
   SECTION("a newer model version") {
     auto bytes = frame(cube, packed_1ch_f32, {1}, std::vector<uint8_t>(24, 0));
     bytes[6] = 2;

@@ -112,6 +112,8 @@ TEST_CASE("metrics: rmse_sa is independent of the layout, plain rmse is not", "[
   auto cube = compare_images(filled_cube(48, 1, f), filled_cube(48, 1, g), Domain::kSphere);
   REQUIRE(eq.ok());
   REQUIRE(cube.ok());
+  INFO("equirect rmse " << eq->rmse << " rmse_sa " << eq->rmse_sa << "; cube rmse " << cube->rmse << " rmse_sa "
+                        << cube->rmse_sa << "; truth " << truth);
   CHECK(eq->rmse_sa == Approx(truth).epsilon(0.01));
   CHECK(cube->rmse_sa == Approx(truth).epsilon(0.01));
   CHECK(eq->rmse_sa == Approx(cube->rmse_sa).epsilon(0.01));
