@@ -5,8 +5,13 @@
 // expected gap of a sweep, reported as "skipped") and no baseline regression; 1 a row failed
 // (unreadable input, fit or measurement error; the sweep still completes every other row) or
 // --baseline found a regression; 2 usage errors (bad flag, spec, budget list) before any work.
+//
+// --merge REPORT (repeatable) adds the rows of earlier reports to this sweep's before the summary,
+// plots and JSON are made; with --merge, inputs, -m and -b are optional (a sweep whose models
+// need different budget ranges is run in parts and merged, as scripts/reproduce_survey.sh does).
 #include <spdlog/spdlog.h>
 
+#include <algorithm>
 #include <chrono>
 #include <fstream>
 #include <iostream>
@@ -31,6 +36,7 @@ struct EvalCommandOptions {
   std::string domain = "sphere";
   std::string precision = "f32";
   std::string json, csv, plot, baseline;
+  std::vector<std::string> merge;
   double tolerance = 0.02;
   int jobs = 1;
   int threads = 0;
@@ -94,6 +100,25 @@ int run_eval(const EvalCommandOptions& o) {
   if (!budgets.ok()) { spdlog::error("{}", budgets.status().message()); return kExitUsage; }
   if (o.tolerance < 0) { spdlog::error("--tolerance {}: must be >= 0", o.tolerance); return kExitUsage; }
 
+  // Rows of earlier reports to merge: read first, like the baseline.
+  auto read_report = [](const std::string& path) -> Result<std::vector<eval::SweepRow>> {
+    auto bytes = read_file(path);
+    if (!bytes.ok()) return bytes.status();
+    const auto parsed = nlohmann::json::parse(bytes->begin(), bytes->end(), nullptr, false);
+    if (parsed.is_discarded()) return Status::Invalid(path + ": not valid JSON");
+    auto rows = eval::rows_from_json(parsed);
+    if (!rows.ok()) return rows.status().WithContext(path);
+    return rows;
+  };
+  std::vector<eval::SweepRow> merged;
+  for (const std::string& path : o.merge) {
+    auto rows = read_report(path);
+    if (!rows.ok()) { spdlog::error("--merge: {}", rows.status().message()); return kExitUsage; }
+    merged.insert(merged.end(), rows->begin(), rows->end());
+  }
+  const bool sweeping = !o.inputs.empty();
+  if (!sweeping && o.merge.empty()) { spdlog::error("give INPUT files (or --merge REPORT)"); return kExitUsage; }
+
   eval::SweepOptions options;
   options.specs = o.models;
   options.budgets = budgets.value();
@@ -103,7 +128,7 @@ int run_eval(const EvalCommandOptions& o) {
   options.jobs = o.jobs;
   options.threads = o.threads;
   options.lookup_directions = o.lookup_directions;
-  if (const Status valid = eval::validate(options); !valid.ok()) {
+  if (const Status valid = eval::validate(options); sweeping && !valid.ok()) {
     spdlog::error("{}", valid.message());
     return kExitUsage;
   }
@@ -111,12 +136,8 @@ int run_eval(const EvalCommandOptions& o) {
   // before minutes of work.
   std::vector<eval::SweepRow> baseline_rows;
   if (!o.baseline.empty()) {
-    auto bytes = read_file(o.baseline);
-    if (!bytes.ok()) { spdlog::error("--baseline: {}", bytes.status().message()); return kExitUsage; }
-    const auto parsed = nlohmann::json::parse(bytes->begin(), bytes->end(), nullptr, false);
-    if (parsed.is_discarded()) { spdlog::error("--baseline {}: not valid JSON", o.baseline); return kExitUsage; }
-    auto rows = eval::rows_from_json(parsed);
-    if (!rows.ok()) { spdlog::error("--baseline {}: {}", o.baseline, rows.status().message()); return kExitUsage; }
+    auto rows = read_report(o.baseline);
+    if (!rows.ok()) { spdlog::error("--baseline: {}", rows.status().message()); return kExitUsage; }
     baseline_rows = std::move(rows.value());
   }
 
@@ -135,7 +156,7 @@ int run_eval(const EvalCommandOptions& o) {
 
   const size_t total = inputs.size() * options.specs.size() * options.budgets.size();
   Progress progress("evaluating", total, true);
-  const auto rows = eval::run_sweep(inputs, options, [&](size_t, const eval::SweepRow& row) {
+  auto rows = eval::run_sweep(inputs, options, [&](size_t, const eval::SweepRow& row) {
     progress.clear();
     if (row.status == eval::RowStatus::kFailed) {
       spdlog::error("{} {} -b {}: {}", row.input, row.spec, row.budget, row.error);
@@ -148,6 +169,15 @@ int run_eval(const EvalCommandOptions& o) {
     progress.advance();
   });
   progress.finish();
+  rows.insert(rows.end(), merged.begin(), merged.end());
+  // Specs and budgets of the summary: this sweep's, then those only the merged rows have.
+  for (const eval::SweepRow& r : merged) {
+    if (std::find(options.specs.begin(), options.specs.end(), r.spec) == options.specs.end()) options.specs.push_back(r.spec);
+    if (std::find(options.budgets.begin(), options.budgets.end(), r.budget) == options.budgets.end()) {
+      options.budgets.push_back(r.budget);
+    }
+  }
+  std::sort(options.budgets.begin(), options.budgets.end());
   const auto summary = eval::summarize(rows, options.specs, options.budgets);
 
   int code = kExitOk;
@@ -161,7 +191,11 @@ int run_eval(const EvalCommandOptions& o) {
   write_or_fail(o.json, eval::sweep_to_json(rows, summary, options).dump(2) + "\n", "--json");
   write_or_fail(o.csv, eval::rows_to_csv(rows), "--csv");
   if (!o.plot.empty()) {
-    const std::string title = "sphc eval: " + std::to_string(o.inputs.size()) + " input" + (o.inputs.size() > 1 ? "s" : "") +
+    std::vector<std::string> names;
+    for (const auto& r : rows) {
+      if (std::find(names.begin(), names.end(), r.input) == names.end()) names.push_back(r.input);
+    }
+    const std::string title = "sphc eval: " + std::to_string(names.size()) + " input" + (names.size() > 1 ? "s" : "") +
                               ", " + std::string(to_string(options.domain)) + ", " + o.precision;
     write_or_fail(o.plot, eval::render_svg(eval::sweep_figure(summary, options.specs, title)), "--plot");
   }
@@ -208,17 +242,18 @@ Command add_eval_command(CLI::App& app, const GlobalOptions&) {
   auto o = std::make_shared<EvalCommandOptions>();
   CLI::App* sub = app.add_subcommand(
       "eval", "sweep inputs x models x budgets: error, size, speed, geometric means, plots, baseline comparison");
-  sub->add_option("inputs", o->inputs, "image files, or folders of six cube faces (data set = parent folder)")->required();
+  sub->add_option("inputs", o->inputs, "image files, or folders of six cube faces (data set = parent folder)");
   sub->add_option("-m,--model", o->models, "model spec, once per model (specs contain commas), see `sphc models`")
-      ->required()
       ->expected(1)
       ->multi_option_policy(CLI::MultiOptionPolicy::TakeAll);
   sub->add_option("-b,--budgets", o->budget_lists, "byte budgets, a comma list (e.g. 256,1024,4096); may repeat")
-      ->required()
       ->expected(1)
       ->multi_option_policy(CLI::MultiOptionPolicy::TakeAll);
   sub->add_option("--domain", o->domain, "sphere|hemi (hemi: z >= 0)")->capture_default_str();
   sub->add_option("--precision", o->precision, "storage of floating-point parameters: f32|f16")->capture_default_str();
+  sub->add_option("--merge", o->merge, "add the rows of an earlier --json report (repeatable)")
+      ->expected(1)
+      ->multi_option_policy(CLI::MultiOptionPolicy::TakeAll);
   sub->add_option("--json", o->json, "write {rows, summary, options} to FILE (- for stdout)");
   sub->add_option("--csv", o->csv, "write the rows as CSV to FILE (- for stdout)");
   sub->add_option("--plot", o->plot, "write SVG charts (error over size, encode time, lookup time) to FILE");

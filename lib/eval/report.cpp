@@ -160,8 +160,27 @@ Result<std::vector<SweepRow>> rows_from_json(const nlohmann::json& report) {
         if (!j.contains(key) || !j[key].is_number()) return Status::Invalid(where + ": \"" + key + "\" must be a number");
         *field = j[key].get<double>();
       }
-      if (j.contains("rmse_sa") && j["rmse_sa"].is_number()) r.rmse_sa = j["rmse_sa"].get<double>();
+      for (const auto& [key, field] : {std::pair<const char*, double*>{"rmse_sa", &r.rmse_sa}, {"encode_s", &r.encode_s},
+                                       {"decode_s", &r.decode_s}, {"lookup_ns", &r.lookup_ns}}) {
+        if (j.contains(key) && j[key].is_number()) *field = j[key].get<double>();
+      }
       if (j.contains("bytes") && j["bytes"].is_number_unsigned()) r.bytes = j["bytes"].get<size_t>();
+      if (j.contains("payload_bytes") && j["payload_bytes"].is_number_unsigned()) {
+        r.payload_bytes = j["payload_bytes"].get<size_t>();
+      }
+      if (j.contains("fit") && j["fit"].is_object()) {
+        r.fit_method = j["fit"].value("method", "");
+        r.fit_termination = j["fit"].value("termination", "");
+      }
+      if (j.contains("restarts") && j["restarts"].is_number_integer() && j.contains("rmse_median")) {
+        RestartStats stats;
+        stats.count = j["restarts"].get<int>();
+        double* values[] = {&stats.rmse.min, &stats.rmse.q1, &stats.rmse.median, &stats.rmse.q3, &stats.rmse.max};
+        for (int k = 0; k < 5; ++k) {
+          if (j.contains(kRestartKeys[k]) && j[kRestartKeys[k]].is_number()) *values[k] = j[kRestartKeys[k]].get<double>();
+        }
+        r.restarts = stats;
+      }
     }
     rows.push_back(std::move(r));
   }

@@ -30,7 +30,8 @@ nlohmann::json sweep_to_json(const std::vector<SweepRow>& rows, const std::vecto
 std::string rows_to_csv(const std::vector<SweepRow>& rows);
 
 // Reads the rows of an earlier sweep's JSON (the keys above; unknown keys are ignored so that
-// older and newer reports compare). Errors name the row and the key.
+// older and newer reports compare; input, spec or model, budget, and for ok rows rmse and ssim
+// are required). Errors name the row and the key.
 Result<std::vector<SweepRow>> rows_from_json(const nlohmann::json& report);
 
 }  // namespace sphc::eval

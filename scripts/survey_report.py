@@ -1,0 +1,301 @@
+#!/usr/bin/env python3
+"""Writes docs/results.md from the merged sweep reports of scripts/reproduce_survey.sh.
+
+Every figure comes from the reports given on the command line (sphc eval --json output, one per
+data set and domain, named <set>-<domain>.json): the geometric means over the maps of a set
+(survey Sec. 6.1), which representation wins at which size, and the survey's conclusions
+(Sec. 6 and 8) checked point by point against those numbers.
+"""
+import argparse
+import json
+import math
+import os
+import statistics
+
+MIXTURE, WAVELET, GRID, BASIS = "mixture", "wavelet", "grid", "basis"
+
+
+def group_of(section):
+    if section.startswith("5"):
+        return MIXTURE
+    if section.startswith("3.8"):
+        return WAVELET
+    if section.startswith("3"):
+        return GRID
+    return BASIS
+
+
+def load(paths):
+    results = {}
+    for path in paths:
+        name = os.path.basename(path)[:-len(".json")]
+        data_set, domain = name.rsplit("-", 1)
+        report = json.load(open(path))
+        points = {}
+        for p in report["summary"]:
+            if p["dataset"] != "all" or p["rmse"] is None:
+                continue
+            points.setdefault(p["model"], {})[p["budget"]] = p
+        rows = report["rows"]
+        results[(data_set, domain)] = {"points": points, "rows": rows, "svg": name + ".svg"}
+    return results
+
+
+def fmt(v, digits=4):
+    if v is None or (isinstance(v, float) and math.isnan(v)):
+        return "–"
+    if v == 0:
+        return "0"
+    return f"{v:.{digits}g}"
+
+
+def verdict(support, total):
+    if total == 0:
+        return "not testable"
+    if support * 3 >= total * 2:
+        return "reproduced"
+    if support * 3 <= total:
+        return "refuted"
+    return "partly reproduced"
+
+
+class Checker:
+    def __init__(self, results, groups):
+        self.results, self.groups = results, groups
+
+    def members(self, key, group):
+        return [m for m in self.results[key]["points"] if self.groups.get(m) == group]
+
+    def budgets(self, key):
+        return sorted({b for m in self.results[key]["points"].values() for b in m})
+
+    def value(self, key, model, budget, metric="rmse"):
+        p = self.results[key]["points"].get(model, {}).get(budget)
+        return None if p is None or p[metric] is None else p[metric]
+
+    def best(self, key, models, budget, metric="rmse"):
+        vals = [(self.value(key, m, budget, metric), m) for m in models]
+        vals = [v for v in vals if v[0] is not None]
+        if not vals:
+            return None, None
+        return (min(vals) if metric != "ssim" else max(vals))
+
+    def keys(self, domain, sets=None):
+        return [k for k in sorted(self.results) if k[1] == domain and (sets is None or k[0] in sets)]
+
+
+def claims(c):
+    out = []
+
+    def add(section, claim, support, total, evidence):
+        out.append((section, claim, verdict(support, total), f"{support} of {total} cases. " + evidence))
+
+    # 1. Mixtures below 1000 bytes.
+    s = t = 0
+    ev = []
+    for key in c.keys("sphere"):
+        mix, other = c.members(key, MIXTURE), [m for m in c.results[key]["points"] if c.groups.get(m) != MIXTURE]
+        for b in [b for b in c.budgets(key) if b <= 1024]:
+            bm, mm = c.best(key, mix, b)
+            bo, mo = c.best(key, other, b)
+            if bm is None or bo is None:
+                continue
+            t += 1
+            s += bm < bo
+            ev.append(f"{key[0]} {b} B: {mm} {fmt(bm)} vs {mo} {fmt(bo)}")
+    add("6.1, 8", "Below 1000 bytes lobe mixture models are the clear winner (RMSE, sphere).", s, t, "; ".join(ev))
+
+    # 2. Wavelets for HDR at mid to high sizes.
+    s = t = 0
+    ev = []
+    for key in c.keys("sphere", {"hdr"}):
+        wav, other = c.members(key, WAVELET), [m for m in c.results[key]["points"] if c.groups.get(m) != WAVELET]
+        for b in [b for b in c.budgets(key) if b >= 4096]:
+            bw, mw = c.best(key, wav, b)
+            bo, mo = c.best(key, other, b)
+            if bw is None or bo is None:
+                continue
+            t += 1
+            s += bw < bo
+            ev.append(f"{b} B: {mw} {fmt(bw)} vs {mo} {fmt(bo)}")
+    add("6.1, 8", "In the long run (>= 4 KB) the adaptive wavelets beat everything else for HDR data (RMSE).", s, t,
+        "; ".join(ev))
+
+    # 3. Grids very similar.
+    ratios = []
+    for key in c.keys("sphere"):
+        grids = [m for m in c.members(key, GRID) if not m.startswith("polar")]
+        for b in c.budgets(key):
+            vals = [c.value(key, m, b) for m in grids]
+            vals = [v for v in vals if v]
+            if len(vals) >= 3:
+                ratios.append(max(vals) / min(vals))
+    s = sum(r <= 1.3 for r in ratios)
+    add("6.1", "Most grid models (polar aside) perform very similarly: max/min RMSE of the grids at a size <= 1.3.",
+        s, len(ratios), "Ratios: " + ", ".join(fmt(r, 3) for r in ratios))
+
+    # Ranks among grids.
+    def ranks(model, domain, metric="rmse", sets=None):
+        res = []
+        for key in c.keys(domain, sets):
+            grids = c.members(key, GRID)
+            if model not in grids:
+                continue
+            for b in c.budgets(key):
+                vals = [(c.value(key, m, b, metric), m) for m in grids]
+                vals = [v for v in vals if v[0] is not None]
+                if len(vals) < 3 or all(m != model for _, m in vals):
+                    continue
+                order = sorted(vals, reverse=(metric == "ssim"))
+                res.append(([m for _, m in order].index(model) + 1, len(order)))
+        return res
+
+    r = ranks("polar", "sphere")
+    add("6.1", "Polar coordinates are worse than many other grid models (rank in the worse half of the grids).",
+        sum(k > n / 2 for k, n in r), len(r), "Ranks (1 = best): " + ", ".join(f"{k}/{n}" for k, n in r))
+
+    # 5./6. SH against grids.
+    s = t = 0
+    s2 = t2 = 0
+    ev = []
+    for key in c.keys("sphere"):
+        if "sh" not in c.results[key]["points"]:
+            continue
+        for b in c.budgets(key):
+            grids = [c.value(key, m, b) for m in c.members(key, GRID)]
+            grids = [v for v in grids if v is not None]
+            sh = c.value(key, "sh", b)
+            if sh is None or len(grids) < 2:
+                continue
+            t += 1
+            s += sh < statistics.median(grids)
+            if key[0] in ("hdr", "ndf"):
+                gs = [c.value(key, m, b, "ssim") for m in c.members(key, GRID)]
+                gs = [v for v in gs if v is not None]
+                t2 += 1
+                s2 += c.value(key, "sh", b, "ssim") < statistics.median(gs)
+            ev.append(f"{key[0]} {b} B: sh {fmt(sh)} vs grid median {fmt(statistics.median(grids))}")
+    add("6.1", "SH (no windowing) is slightly better than the mapping-based methods in RMSE (below the grids' median).",
+        s, t, "; ".join(ev))
+    add("6.1", "SH ringing costs SSIM: SH is worse than the grids' median SSIM for HDR and NDF.", s2, t2, "")
+
+    r = ranks("healpix", "sphere") + ranks("icosa", "sphere")
+    add("6.1", "HEALPix and icosahedral maps are robust for any data (rank in the better half of the grids).",
+        sum(k <= (n + 1) / 2 for k, n in r), len(r), "Ranks: " + ", ".join(f"{k}/{n}" for k, n in r))
+    r = ranks("cube", "sphere", sets={"ndf"})
+    add("6.1", "The cube map fails on NDF data over most sizes (rank in the worse half of the grids).",
+        sum(k > n / 2 for k, n in r), len(r), "Ranks: " + ", ".join(f"{k}/{n}" for k, n in r))
+
+    # Hemisphere.
+    r = ranks("octa", "hemi") + ranks("octa", "hemi", "ssim")
+    add("6.2", "On the hemisphere the octahedral map is the best grid model in RMSE and SSIM.",
+        sum(k == 1 for k, n in r), len(r), "Ranks: " + ", ".join(f"{k}/{n}" for k, n in r))
+    s = t = 0
+    ev = []
+    s2 = t2 = 0
+    for key in c.keys("hemi"):
+        pts = c.results[key]["points"]
+        hemi_bases = [m for m in ("hsh", "zernike", "hbasis") if m in pts]
+        if not hemi_bases:
+            continue
+        for b in c.budgets(key):
+            bh, mh = c.best(key, hemi_bases, b)
+            rivals = [m for m in c.members(key, GRID)] + (["sh"] if "sh" in pts else [])
+            br, mr = c.best(key, rivals, b)
+            if bh is None or br is None:
+                continue
+            t += 1
+            s += bh < br
+            ev.append(f"{key[0]} {b} B: {mh} {fmt(bh)} vs {mr} {fmt(br)}")
+            mk = c.value(key, "makhotkin", b)
+            if mk is not None:
+                t2 += 1
+                s2 += mk > bh
+    add("6.2", "Hemispherical bases (HSH, Zernike, H-basis) compress better than SH and the grids on the hemisphere.",
+        s, t, "; ".join(ev))
+    add("6.2", "Makhotkin's basis is worse than the other hemispherical bases.", s2, t2, "")
+    return out
+
+
+def main():
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--models", required=True)
+    ap.add_argument("--out", required=True)
+    ap.add_argument("--seconds", type=int, default=0)
+    ap.add_argument("--maps-per-set", default="")
+    ap.add_argument("--budgets", default="")
+    ap.add_argument("--mixture-budgets", default="")
+    ap.add_argument("reports", nargs="+")
+    a = ap.parse_args()
+    models = json.load(open(a.models))
+    groups = {m["name"]: group_of(m["survey_section"]) for m in models}
+    results = load(a.reports)
+    c = Checker(results, groups)
+
+    L = []
+    L.append("# Reproducing the survey's comparison (Sec. 6)\n")
+    L.append("Generated by `scripts/reproduce_survey.sh` (do not edit by hand): every number below is a "
+             "geometric mean over the maps of a data set (survey Sec. 6.1) of `sphc eval` rows, measured on the "
+             "decoded blobs at the input's pixel centres. Sizes are whole blobs (header, config, payload, "
+             "checksum) in bytes, stored as f32 like the survey.\n")
+    inputs = sorted({r["input"] for k in results for r in results[k]["rows"]})
+    failed = sum(r["status"] == "failed" for k in results for r in results[k]["rows"])
+    skipped = sum(r["status"] == "skipped" for k in results for r in results[k]["rows"])
+    total = sum(len(results[k]["rows"]) for k in results)
+    L.append(f"Run: {a.maps_per_set} maps per data set, budgets {a.budgets} bytes (mixture families: "
+             f"{a.mixture_budgets}), {len(models)} registered families, {total} rows ({skipped} skipped: budget "
+             f"below a model's smallest size; {failed} failed), {a.seconds // 60} min {a.seconds % 60} s wall time "
+             "on a shared 2-core machine. Timings (encode_s, lookup_ns) are wall-clock on that machine and "
+             "noisy; errors and sizes are deterministic.\n")
+    L.append("Maps: " + ", ".join(f"`{os.path.relpath(i, os.path.dirname(os.path.dirname(i)))}`" for i in inputs) + "\n")
+
+    L.append("## The survey's conclusions, checked\n")
+    L.append("| survey | claim | verdict | evidence |\n|---|---|---|---|")
+    for section, claim, v, ev in claims(c):
+        L.append(f"| {section} | {claim} | **{v}** | {ev} |")
+    L.append("")
+
+    for key in sorted(results, key=lambda k: (k[1] != "sphere", k[0])):
+        data_set, domain = key
+        pts = results[key]["points"]
+        budgets = c.budgets(key)
+        L.append(f"## {data_set}, {domain}\n")
+        L.append(f"![{data_set} {domain}](results/{results[key]['svg']})\n")
+        L.append("Winners per budget (lowest RMSE / highest SSIM among the blobs within the budget):\n")
+        L.append("| budget [B] | best RMSE | runner-up | best SSIM |\n|---|---|---|---|")
+        for b in budgets:
+            vals = sorted((p[b]["rmse"], m) for m, p in pts.items() if b in p and p[b]["rmse"] is not None)
+            ss = sorted(((p[b]["ssim"], m) for m, p in pts.items() if b in p and p[b]["ssim"] is not None), reverse=True)
+            if not vals:
+                continue
+            ru = f"{vals[1][1]} {fmt(vals[1][0])}" if len(vals) > 1 else "–"
+            L.append(f"| {b} | **{vals[0][1]}** {fmt(vals[0][0])} | {ru} | **{ss[0][1]}** {fmt(ss[0][0], 3)} |")
+        L.append("")
+        L.append("RMSE (geometric mean) by model and budget; the blob's mean size in bytes in parentheses:\n")
+        L.append("| model | group | " + " | ".join(f"{b} B" for b in budgets) + " |")
+        L.append("|---|---|" + "---|" * len(budgets))
+        for m in sorted(pts, key=lambda m: (groups.get(m, ""), m)):
+            cells = []
+            for b in budgets:
+                p = pts[m].get(b)
+                cells.append("–" if p is None else f"{fmt(p['rmse'])} ({fmt(p['bytes'], 5)})")
+            L.append(f"| {m} | {groups.get(m, '')} | " + " | ".join(cells) + " |")
+        L.append("")
+        L.append("SSIM and speed at the largest budget each model reached:\n")
+        L.append("| model | bytes | SSIM | encode [s] | decode [s] | lookup [ns] |\n|---|---|---|---|---|---|")
+        for m in sorted(pts, key=lambda m: (groups.get(m, ""), m)):
+            b = max(pts[m])
+            p = pts[m][b]
+            L.append(f"| {m} | {fmt(p['bytes'], 5)} | {fmt(p['ssim'], 3)} | {fmt(p['encode_s'], 3)} | "
+                     f"{fmt(p['decode_s'], 3)} | {fmt(p['lookup_ns'], 3)} |")
+        fails = [r for r in results[key]["rows"] if r["status"] == "failed"]
+        if fails:
+            L.append("\nFailed rows:\n")
+            for r in fails:
+                L.append(f"- `{r['input']}` {r['spec']} {r['budget']} B: {r.get('error', '')}")
+        L.append("")
+    open(a.out, "w").write("\n".join(L) + "\n")
+
+
+if __name__ == "__main__":
+    main()
