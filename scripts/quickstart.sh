@@ -5,7 +5,7 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 bash scripts/build.sh
 SPHC=build/cli/sphc
-SAMPLE=${1:-samples/hdr/pmndrs-apartment.exr}
+SAMPLE=${1:-samples/equirect-pmndrs-apartment/apartment.exr}
 OUT=out/quickstart
 mkdir -p "$OUT"
 "$SPHC" encode "$SAMPLE" -m cube -b 4096 -o "$OUT/sample.sphc"

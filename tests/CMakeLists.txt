@@ -1,5 +1,6 @@
 # One test binary; tests mirror lib/ (tests/<folder>/test_*.cpp) and are registered with ctest
-# one Catch2 test case at a time. Tests that need ../shared/data skip themselves when it is absent.
+# one Catch2 test case at a time (so test names must not contain ";", which CMake reads as a list
+# separator). Tests that need ../shared/data skip themselves when it is absent.
 find_package(Catch2 REQUIRED)
 include(Catch)
 file(GLOB_RECURSE SPHC_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)

@@ -89,14 +89,4 @@ int cube_bilinear_taps(int n, const Vec3& d, Tap* taps) {
   return count;
 }
 
-void cube_bilinear(const float* data, int n, int channels, const Vec3& d, float* out) {
-  Tap taps[4];
-  const int count = cube_bilinear_taps(n, d, taps);
-  for (int ch = 0; ch < channels; ++ch) {
-    double v = 0;
-    for (int k = 0; k < count; ++k) v += taps[k].weight * data[static_cast<size_t>(taps[k].index) * channels + ch];
-    out[ch] = static_cast<float>(v);
-  }
-}
-
 }  // namespace sphc

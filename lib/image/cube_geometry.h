@@ -30,10 +30,8 @@ double cube_texel_solid_angle(int n, int i, int j);
 // Bilinear interpolation on a cube map that is continuous across every face edge and corner:
 // a texel beyond an edge is the neighbouring face's edge texel at the same position along the
 // shared edge; beyond a corner it is the mean of the three texels meeting there.
-// `data` holds 6 * n * n * channels floats.
-void cube_bilinear(const float* data, int n, int channels, const Vec3& d, float* out);
-// The same interpolation as taps into texel indices (face * n * n + j * n + i); returns the
-// number of taps written (at most 4; a corner texel's weight is spread over its three texels).
+// Written as taps into texel indices (face * n * n + j * n + i); returns the number of taps
+// (at most 4; a corner texel's weight is spread over its three texels).
 int cube_bilinear_taps(int n, const Vec3& d, Tap* taps);
 
 // The neighbour texel of (face, i, j) where i or j (not both) lies one step outside [0, n).

@@ -50,11 +50,8 @@ double SphericalImage::pixel_solid_angle(size_t index) const {
   return (z0 - z1) * kTwoPi / width_;
 }
 
-void SphericalImage::lookup(const Vec3& d, float* out) const {
-  if (geometry_ == ImageGeometry::kCube) {
-    cube_bilinear(data_.data(), width_, channels_, d, out);
-    return;
-  }
+int SphericalImage::lookup_taps(const Vec3& d, Tap* taps) const {
+  if (geometry_ == ImageGeometry::kCube) return cube_bilinear_taps(width_, d, taps);
   const Spherical s = to_spherical(d);
   double u = 0.5 - s.phi / kTwoPi;
   u -= std::floor(u);
@@ -62,17 +59,31 @@ void SphericalImage::lookup(const Vec3& d, float* out) const {
   const int i0 = static_cast<int>(std::floor(x)), j0 = static_cast<int>(std::floor(y));
   const double fx = x - i0, fy = y - j0;
   // Past a pole the neighbouring row is the same row half a turn away.
-  auto at = [&](int i, int j) -> const float* {
+  auto index_of = [&](int i, int j) -> uint32_t {
     if (j < 0) { j = 0; i += width_ / 2; }
     if (j >= height_) { j = height_ - 1; i += width_ / 2; }
     i %= width_;
     if (i < 0) i += width_;
-    return pixel(static_cast<size_t>(j) * width_ + i);
+    return static_cast<uint32_t>(static_cast<size_t>(j) * width_ + i);
   };
-  const float *a = at(i0, j0), *b = at(i0 + 1, j0), *c = at(i0, j0 + 1), *e = at(i0 + 1, j0 + 1);
+  taps[0] = {index_of(i0, j0), (1 - fx) * (1 - fy)};
+  taps[1] = {index_of(i0 + 1, j0), fx * (1 - fy)};
+  taps[2] = {index_of(i0, j0 + 1), (1 - fx) * fy};
+  taps[3] = {index_of(i0 + 1, j0 + 1), fx * fy};
+  return 4;
+}
+
+void SphericalImage::apply_taps(const Tap* taps, int count, float* out) const {
   for (int ch = 0; ch < channels_; ++ch) {
-    out[ch] = static_cast<float>((1 - fy) * ((1 - fx) * a[ch] + fx * b[ch]) + fy * ((1 - fx) * c[ch] + fx * e[ch]));
+    double v = 0;
+    for (int k = 0; k < count; ++k) v += taps[k].weight * data_[static_cast<size_t>(taps[k].index) * channels_ + ch];
+    out[ch] = static_cast<float>(v);
   }
+}
+
+void SphericalImage::lookup(const Vec3& d, float* out) const {
+  Tap taps[4];
+  apply_taps(taps, lookup_taps(d, taps), out);
 }
 
 bool same_layout(const SphericalImage& a, const SphericalImage& b) {

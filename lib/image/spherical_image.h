@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "core/sphere.h"
+#include "core/tap.h"
 
 namespace sphc {
 
@@ -46,6 +47,10 @@ class SphericalImage {
   double pixel_solid_angle(size_t index) const;
   // Continuous bilinear lookup, seamless across cube edges, the equirect wrap and the poles.
   void lookup(const Vec3& d, float* out) const;
+  // The same interpolation as pixel-index taps (at most 4), shared by images of one layout.
+  int lookup_taps(const Vec3& d, Tap* taps) const;
+  // Applies taps from lookup_taps() to this image's pixels.
+  void apply_taps(const Tap* taps, int count, float* out) const;
   // The same image layout filled by f(direction, out) at every pixel centre.
   template <class F>
   void fill(F&& f) {

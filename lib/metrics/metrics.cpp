@@ -68,8 +68,11 @@ Result<Metrics> compare_images(const SphericalImage& reference, const SphericalI
           const Frame frame = Frame::around(centre);
           for (int i = 0; i < k; ++i) {
             const Vec3 o = frame.to_world(pattern.directions[i]);
-            reference.lookup(o, &fa[static_cast<size_t>(i) * channels]);
-            test.lookup(o, &fb[static_cast<size_t>(i) * channels]);
+            // Same layout, same interpolation: one set of taps serves both images.
+            Tap taps[4];
+            const int count = reference.lookup_taps(o, taps);
+            reference.apply_taps(taps, count, &fa[static_cast<size_t>(i) * channels]);
+            test.apply_taps(taps, count, &fb[static_cast<size_t>(i) * channels]);
           }
           for (int c = 0; c < channels; ++c) {
             double mu_a = 0, mu_b = 0;

@@ -189,7 +189,7 @@ TEST_CASE("eval on three real maps with three registered models gives 27 rows", 
   }
 }
 
-TEST_CASE("eval: a failed row is reported, the sweep goes on, exit 1; skipped rows are no failure", "[eval][cli]") {
+TEST_CASE("eval: a failed row is reported, the sweep goes on, exit 1, skipped rows are no failure", "[eval][cli]") {
   TempDir dir;
   write_sky(dir / "a.exr", 32, 2);
   auto r = run_sphc("eval " + (dir / "a.exr") + " " + (dir / "missing.exr") + " -m cube -b 40,512 --json " +
@@ -247,6 +247,19 @@ TEST_CASE("eval --baseline: its own output passes, a baseline with halved errors
   CHECK(r.out.find("cube:fit=lsq -b 1200") != std::string::npos);
   // A tolerance wide enough accepts it.
   CHECK(run_sphc(sweep + " --baseline " + (dir / "halved.json") + " --tolerance 1.5").code == 0);
+
+  // --merge: rows of two reports, one summary and plot over both (no inputs needed).
+  r = run_sphc("eval " + (dir / "a.exr") + " -m cube:size=2 -b 500 --json " + (dir / "more.json"));
+  REQUIRE(r.code == 0);
+  r = run_sphc("eval --merge " + (dir / "base.json") + " --merge " + (dir / "more.json") + " --json " +
+               (dir / "merged.json") + " --plot " + (dir / "merged.svg"));
+  INFO(r.err);
+  REQUIRE(r.code == 0);
+  const auto merged = read_json(dir / "merged.json");
+  CHECK(merged["rows"].size() == 5);
+  CHECK(merged["summary"].size() == 3 * 3);  // three specs x budgets {300, 500, 1200}
+  check_plot(dir / "merged.svg", {"cube", "cube:fit=lsq", "cube:size=2"});
+  CHECK(run_sphc("eval --json " + (dir / "x.json")).code == 2);  // neither inputs nor --merge
 }
 
 TEST_CASE("encode --max-rmse: a blob meeting the target, no larger than the sweep's best row", "[eval][cli]") {

@@ -105,7 +105,7 @@ TEST_CASE("a sweep gives one row per input x spec x budget, in order, for any jo
   }
 }
 
-TEST_CASE("restarts report rmse quantiles; a deterministic model gives equal values", "[eval]") {
+TEST_CASE("restarts report rmse quantiles, a deterministic model gives equal values", "[eval]") {
   const auto sky = synthetic_sky(32);
   SweepOptions options;
   options.specs = {"cube"};
@@ -209,7 +209,7 @@ TEST_CASE("auto-selection skips families that cannot win, without fitting them",
   CHECK(explained);
 }
 
-TEST_CASE("auto-selection: unreachable targets are errors; --max-bytes alone gives the lowest error", "[eval]") {
+TEST_CASE("auto-selection: unreachable targets are errors, --max-bytes alone gives the lowest error", "[eval]") {
   const auto sky = synthetic_sky(32);
   SelectionOptions options;
   options.candidates = {"cube", "cube:fit=lsq"};

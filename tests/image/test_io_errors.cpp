@@ -189,7 +189,7 @@ TEST_CASE("writing refuses what it cannot write and leaves existing files intact
   fs::remove_all(dir);
 }
 
-TEST_CASE("write_file_atomic and read_file round trip; read_file refuses files over max_bytes", "[io]") {
+TEST_CASE("write_file_atomic and read_file round trip, read_file refuses files over max_bytes", "[io]") {
   const fs::path dir = scratch_folder("bytes");
   const std::string path = (dir / "blob.bin").string();
   std::vector<uint8_t> bytes(1000);
