@@ -7,7 +7,7 @@
 namespace sphc {
 
 // The default SH extension on the hemisphere, chosen by the measurement in docs/poly.md.
-inline constexpr const char* kShDefaultHemi = "even";
+inline constexpr const char* kShDefaultHemi = "odd";
 
 ModelFamily sh_family();
 ModelFamily hsh_family();
