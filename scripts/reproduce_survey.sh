@@ -9,7 +9,7 @@
 # Environment: SPHC (the binary), DATA (../shared/data), MAPS_PER_SET (4), BUDGETS
 # (64,256,1024,4096,16384), MIXTURE_BUDGETS (64,256,1024: the lobe fitters cost O(lobes x samples)
 # per EM iteration, so larger mixtures would dominate the run), SETS (hdr ldr ndf), DOMAINS
-# (sphere hemi), JOBS (2).
+# (sphere hemi), JOBS (2), NOTE (a remark printed in docs/results.md).
 set -euo pipefail
 ROOT=$(cd "$(dirname "$0")/.." && pwd)
 SPHC=${SPHC:-}
@@ -88,5 +88,5 @@ done
 SECONDS_USED=$(( $(date +%s) - START ))
 python3 "$ROOT/scripts/survey_report.py" --models "$OUT/models.json" --seconds "$SECONDS_USED" \
   --maps-per-set "$MAPS_PER_SET" --budgets "$BUDGETS" --mixture-budgets "$MIXTURE_BUDGETS" \
-  --out "$ROOT/docs/results.md" "${reports[@]}"
+  --note "${NOTE:-}" --out "$ROOT/docs/results.md" "${reports[@]}"
 echo "wrote docs/results.md and docs/results/ in ${SECONDS_USED} s" >&2

@@ -225,6 +225,7 @@ def main():
     ap.add_argument("--maps-per-set", default="")
     ap.add_argument("--budgets", default="")
     ap.add_argument("--mixture-budgets", default="")
+    ap.add_argument("--note", default="", help="a remark on the run, printed under its parameters")
     ap.add_argument("reports", nargs="+")
     a = ap.parse_args()
     models = json.load(open(a.models))
@@ -247,6 +248,8 @@ def main():
              f"below a model's smallest size; {failed} failed), {a.seconds // 60} min {a.seconds % 60} s wall time "
              "on a shared 2-core machine. Timings (encode_s, lookup_ns) are wall-clock on that machine and "
              "noisy; errors and sizes are deterministic.\n")
+    if a.note:
+        L.append(a.note + "\n")
     L.append("Maps: " + ", ".join(f"`{os.path.relpath(i, os.path.dirname(os.path.dirname(i)))}`" for i in inputs) + "\n")
 
     L.append("## The survey's conclusions, checked\n")
