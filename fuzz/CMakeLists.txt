@@ -14,6 +14,11 @@ foreach(source ${SPHC_FUZZ_SOURCES})
   target_link_libraries(${name} PRIVATE sphc::lib sphc_warnings)
 endforeach()
 
+# For coverage-guided runs the library must be instrumented too, e.g.
+#   CC=clang CXX=clang++ cmake -B build-fuzz -DSPHC_LIBFUZZER=ON -DSPHC_SANITIZE=ON \
+#     -DSPHC_BUILD_TESTS=OFF -DCMAKE_CXX_FLAGS=-fsanitize=fuzzer-no-link
+#   build-fuzz/fuzz/blob_decode_fuzzer -max_total_time=180 -max_len=4096 <a copy of fuzz/corpus>
+
 # Replaying the seed corpus (golden blobs and damaged variants) is a ctest test, so every
 # ordinary build checks that the decoder refuses or round-trips each of them without a crash.
 if(SPHC_BUILD_TESTS AND TARGET blob_decode_fuzzer)
