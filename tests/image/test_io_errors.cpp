@@ -87,16 +87,15 @@ TEST_CASE("an image over max_pixels is refused from its header", "[io]") {
   expect_error((dir / "faces").string(), "faces", "1024 pixels exceed the limit of 1000", small);
   small.max_pixels = 6 * 256;
   CHECK(read_spherical_image((dir / "faces").string(), small).ok());
-  // A header that claims a huge image is refused before its (absent) pixels are read: a PNG
-  // header of 100000 x 100000 with no image data after it.
-  std::vector<uint8_t> png = {0x89, 'P', 'N', 'G', 0x0d, 0x0a, 0x1a, 0x0a, 0, 0, 0, 13, 'I', 'H', 'D', 'R',
-                              0, 1, 0x86, 0xa0, 0, 1, 0x86, 0xa0, 8, 2, 0, 0, 0, 0x27, 0x30, 0x9c, 0x9f};
-  const std::string huge = (dir / "huge.png").string();
-  REQUIRE(write_file_atomic(huge, png).ok());
+  // A header that claims a huge image is refused before its (absent) pixels are read: a PFM
+  // header of 100000 x 100000 floats with no pixel data after it.
+  const std::string header = "PF\n100000 100000\n-1.0\n";
+  const std::string huge = (dir / "huge.pfm").string();
+  REQUIRE(write_file_atomic(huge, std::vector<uint8_t>(header.begin(), header.end())).ok());
   Result<LoadedImage> r = read_spherical_image(huge);
   INFO(r.status().message());
   REQUIRE_FALSE(r.ok());
-  CHECK(contains(r.status().message(), "huge.png"));
+  CHECK(contains(r.status().message(), "huge.pfm"));
   CHECK(contains(r.status().message(), "10000000000 pixels exceed the limit"));
   fs::remove_all(dir);
 }
