@@ -1,4 +1,5 @@
-// Mixture fits on the real maps of ../shared/data (skipped when absent).
+// Mixture fits on the real maps of ../shared/data (skipped when absent). Targets are
+// area-averaged to a few thousand pixels so that the whole [mixture] set stays fast.
 #include <catch2/catch.hpp>
 #include <algorithm>
 #include <cmath>
@@ -12,35 +13,61 @@
 using namespace sphc;
 using namespace sphc::mixture;
 
-TEST_CASE("every kernel x em fits real HDR and hemispherical maps without NaN", "[mixture]") {
-  if (!testing::have_data()) {
-    WARN("skipped: ../shared/data not found");
-    return;
-  }
-  auto hdr = testing::load_equirect(testing::data_dir() + "/hdr/blender-sunrise.exr", 64, 32);
-  REQUIRE(hdr.has_value());
+namespace {
+
+void check_every_kernel_em(const SphericalImage& img, Domain domain, const std::string& what) {
   for (KernelType k : all_kernels()) {
-    for (Domain dom : {Domain::kSphere, Domain::kHemisphere}) {
-      EncodeOptions eo;
-      eo.spec = "mix:kernel=" + std::string(to_string(k)) + ",lobes=6,fit=em";
-      eo.context.domain = dom;
-      auto r = encode_image(*hdr, eo);
-      INFO(eo.spec << " " << to_string(dom));
-      REQUIRE(r.ok());
-      CHECK(std::isfinite(r->metrics.rmse));
-      CHECK(std::isfinite(r->metrics.ssim));
+    EncodeOptions eo;
+    eo.spec = "mix:kernel=" + std::string(to_string(k)) + ",lobes=6,fit=em";
+    eo.context.domain = domain;
+    auto r = encode_image(img, eo);
+    INFO(what << " " << eo.spec << " " << to_string(domain));
+    REQUIRE(r.ok());
+    CHECK(std::isfinite(r->metrics.rmse));
+    CHECK(std::isfinite(r->metrics.ssim));
+    float v[3];
+    for (const Vec3& d : {Vec3(0, 0, 1), Vec3(0, 0, -1), normalize(Vec3(1, 2, 0.01))}) {
+      r->model->eval(d, v);
+      for (int c = 0; c < img.channels(); ++c) CHECK(std::isfinite(v[c]));
     }
   }
 }
 
-TEST_CASE("reduce-em beats srbf and the median random-init Ceres fit on real HDR (survey Fig. 21)", "[mixture]") {
+}  // namespace
+
+TEST_CASE("every kernel x em fits real HDR, LDR and NDF maps without NaN", "[mixture]") {
   if (!testing::have_data()) {
     WARN("skipped: ../shared/data not found");
     return;
   }
-  auto hdr = testing::load_equirect(testing::data_dir() + "/hdr/pmndrs-sunset.exr", 32, 16);
+  const std::string dir = testing::data_dir();
+  // HDR equirect with a sun (delta-like peak), both domains.
+  auto hdr = testing::load_small(dir + "/hdr/blender-sunrise.exr", 64, 32);
   REQUIRE(hdr.has_value());
-  ModelContext ctx;
+  check_every_kernel_em(*hdr, Domain::kSphere, "hdr");
+  check_every_kernel_em(*hdr, Domain::kHemisphere, "hdr");
+  // LDR six-face folder (Quake names, 8-bit), reduced to 12^2 faces.
+  auto ldr = testing::load_small(dir + "/ldr/redeclipse-skyboxes-clouds", 12, 0);
+  REQUIRE(ldr.has_value());
+  check_every_kernel_em(*ldr, Domain::kSphere, "ldr");
+  // A 1-channel NDF: mass on the upper hemisphere, nearly none below.
+  auto ndf = testing::load_small(dir + "/ndf/bunny00", 12, 0);
+  REQUIRE(ndf.has_value());
+  REQUIRE(ndf->channels() == 1);
+  check_every_kernel_em(*ndf, Domain::kSphere, "ndf");
+  check_every_kernel_em(*ndf, Domain::kHemisphere, "ndf");
+}
+
+// A reduced version of the survey's robustness study (Fig. 21): 3 random-init Ceres fits on a
+// 32 x 16 map instead of 12 on full maps. The full study is `bench_mixture --fig21` (figures
+// in docs/mixture.md).
+TEST_CASE("reduced Fig. 21: reduce-em against srbf and 3 random-init Ceres fits on real HDR", "[mixture]") {
+  if (!testing::have_data()) {
+    WARN("skipped: ../shared/data not found");
+    return;
+  }
+  auto hdr = testing::load_small(testing::data_dir() + "/hdr/pmndrs-sunset.exr", 32, 16);
+  REQUIRE(hdr.has_value());
   auto rmse = [&](const std::string& spec) {
     EncodeOptions eo;
     eo.spec = spec;
@@ -50,14 +77,17 @@ TEST_CASE("reduce-em beats srbf and the median random-init Ceres fit on real HDR
   };
   const double reduce = rmse("mix:kernel=cos,lobes=16,fit=reduce-em");
   const double srbf = rmse("srbf:kernel=cos,lobes=16");
-  auto ceres = fit_restarts(*hdr, "mix:kernel=cos,lobes=16,fit=ceres", ctx, 12, 2);
+  auto ceres = fit_restarts(*hdr, "mix:kernel=cos,lobes=16,fit=ceres", ModelContext{}, 3, 2);
   REQUIRE(ceres.ok());
-  INFO("reduce-em " << reduce << " srbf " << srbf << " ceres median " << ceres->median);
+  INFO("reduce-em " << reduce << " srbf " << srbf << " ceres min/median/max " << ceres->min << "/" << ceres->median << "/"
+                    << ceres->max);
   CHECK(reduce < srbf);
-  // The survey's Fig. 21 ordering against Ceres does not hold here for every map (see
-  // docs/mixture.md for the measured figures); it is reported, not asserted.
-  WARN("Fig. 21: reduce-em " << reduce << ", srbf " << srbf << ", ceres min/median/max " << ceres->min << "/"
-                             << ceres->median << "/" << ceres->max);
-  CHECK(ceres->rmse.size() == 12);
+  CHECK(ceres->rmse.size() == 3);
   CHECK(ceres->min <= ceres->median);
+  // Different seeds start from different lobes: the fits must differ.
+  CHECK(ceres->min < ceres->max);
+  // The survey's claim reduce-em < median Ceres does not hold for our Ceres (exact Jacobians,
+  // per-pixel L2 objective); docs/mixture.md gives the figures. Reported, not asserted.
+  WARN("reduced Fig. 21: reduce-em " << reduce << ", srbf " << srbf << ", ceres min/median/max " << ceres->min << "/"
+                                     << ceres->median << "/" << ceres->max);
 }
