@@ -108,7 +108,12 @@ std::vector<Gaussian3> reduce_mixture(std::vector<Gaussian3> comps, int n, Reduc
     std::priority_queue<Entry, std::vector<Entry>, std::greater<Entry>> queue;
     auto key = [&](size_t i) { return comps[i].weight / std::max(comps[i].cov.trace(), 1e-300); };
     for (size_t i = 0; i < count; ++i) queue.push({key(i), unsigned(i), 0});
-    while (remaining > static_cast<size_t>(n) && !queue.empty()) {
+    // West's greedy alone forces the lightest component into a merge even when it is an
+    // isolated lobe, and the merged wide components (small w / trace) snowball: on five vMF
+    // lobes it kept one component spanning the sphere (docs/mixture.md). It therefore runs
+    // down to kWestEndgame n components and Runnalls' global search does the rest.
+    const size_t west_until = std::max<size_t>(static_cast<size_t>(n), static_cast<size_t>(kWestEndgame) * n);
+    while (remaining > west_until && !queue.empty()) {
       const Entry e = queue.top();
       queue.pop();
       if (!alive[e.i] || version[e.i] != e.v) continue;
@@ -127,6 +132,9 @@ std::vector<Gaussian3> reduce_mixture(std::vector<Gaussian3> comps, int n, Reduc
   std::vector<Gaussian3> out;
   for (size_t i = 0; i < count; ++i) {
     if (alive[i]) out.push_back(comps[i]);
+  }
+  if (method == ReductionMethod::kWest && out.size() > static_cast<size_t>(n)) {
+    return reduce_mixture(std::move(out), n, ReductionMethod::kRunnalls);
   }
   return out;
 }

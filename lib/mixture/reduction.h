@@ -7,7 +7,9 @@
 //             instead of the naive O(s^3).
 //   West      the component of least w_i / trace(S_i) (a priority queue) is merged with its
 //             cheapest partner under the same cost (the survey found this pairing with the KL
-//             cost as good and faster): O(s^2).
+//             cost as good and faster): O(s^2). Down to kWestEndgame n components only; the
+//             last merges are Runnalls' (West's forced merges of the lightest component eat
+//             isolated lobes, see reduction.cpp and docs/mixture.md).
 #pragma once
 
 #include <Eigen/Dense>
@@ -26,6 +28,7 @@ struct Gaussian3 {
 };
 
 enum class ReductionMethod { kRunnalls, kWest };
+inline constexpr int kWestEndgame = 6;
 
 // The survey's step 1: one component per Golden-ratio sample of the target's luminance
 // (negative values carry no weight; massless samples are dropped).
