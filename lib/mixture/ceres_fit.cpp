@@ -104,6 +104,57 @@ class ChunkCost final : public ceres::CostFunction {
 
 constexpr size_t kChunk = 64;
 
+// A lobe is dead when its luminance amplitude is not positive or below 1e-3 of the largest:
+// geometry-only rounds cannot revive it (its residual gradient vanishes with the amplitude).
+// Dead lobes move to the samples of largest positive luminance residual, at least four
+// sample spacings apart, with a width of four spacings. Returns the number moved.
+int reseed_dead_lobes(Mixture& m, const FitSamples& samples, double max_u1, int limit) {
+  const int n = static_cast<int>(m.size()), ch = m.channels();
+  std::vector<double> lum(n);
+  double largest = 0;
+  for (int i = 0; i < n; ++i) {
+    std::vector<double> a(ch);
+    for (int c = 0; c < ch; ++c) a[c] = m.amplitude(i, c);
+    lum[i] = luminance(a.data(), ch);
+    largest = std::max(largest, lum[i]);
+  }
+  std::vector<int> dead;
+  for (int i = 0; i < n && static_cast<int>(dead.size()) < limit; ++i) {
+    if (!(lum[i] > 1e-3 * largest)) dead.push_back(i);
+  }
+  if (dead.empty() || !(largest > 0)) return 0;
+  std::vector<double> residual(samples.size()), v(ch);
+  for (size_t s = 0; s < samples.size(); ++s) {
+    m.eval(samples.directions[s], v.data());
+    residual[s] = luminance(samples.value(s), ch) - luminance(v.data(), ch);
+  }
+  const double spacing = samples.spacing(), min_cos = std::cos(4 * spacing);
+  const double spread = 16 * spacing * spacing;
+  std::vector<Lobe> lobes = m.lobes();
+  std::vector<Vec3> placed;
+  int moved = 0;
+  for (int i : dead) {
+    size_t best = samples.size();
+    for (size_t s = 0; s < samples.size(); ++s) {
+      if (!(residual[s] > 0) || (best < samples.size() && residual[s] <= residual[best])) continue;
+      bool near = false;
+      for (const Vec3& p : placed) near = near || dot(p, samples.directions[s]) > min_cos;
+      if (!near) best = s;
+    }
+    if (best == samples.size()) break;
+    const Vec3 c = samples.directions[best];
+    placed.push_back(c);
+    const Frame f = Frame::around(c);
+    lobes[i] = lobe_from_spread(m.kernel(), c, f.t, spread, spread, 1 - spread, max_u1);
+    ++moved;
+  }
+  const std::vector<double> amplitudes = m.amplitudes(), offset = m.offset();
+  m.set_lobes(std::move(lobes));
+  m.amplitudes() = amplitudes;
+  m.offset() = offset;
+  return moved;
+}
+
 struct Blocks {
   std::vector<std::vector<double>> geometry, amplitude;
   std::vector<double> offset;
@@ -197,13 +248,24 @@ Status fit_ceres(Mixture& mixture, const FitSamples& samples, const CeresFitOpti
     iterations = static_cast<int>(s.iterations.size());
   } else {
     const int per_round = std::max(1, options.max_iterations / std::max(1, options.rounds));
+    int reseeded = 0;
     for (int r = 0; r < options.rounds; ++r) {
       solve(true, per_round, &s);
       if (initial < 0) initial = s.initial_cost;
       iterations += static_cast<int>(s.iterations.size());
       SPHC_RETURN_IF_ERROR(fit_amplitudes(mixture, samples, lsq));
+      // Between rounds (not after the last): lobes the linear step switched off are moved to
+      // the largest residuals, as EM re-seeds its degenerate components.
+      if (r + 1 < options.rounds && reseeded < 4 * n) {
+        const int moved = reseed_dead_lobes(mixture, samples, max_u1, 4 * n - reseeded);
+        if (moved > 0) {
+          reseeded += moved;
+          SPHC_RETURN_IF_ERROR(fit_amplitudes(mixture, samples, lsq));
+        }
+      }
       if (options.progress_fraction) options.progress_fraction((r + 1.0) / options.rounds);
     }
+    if (summary != nullptr && reseeded > 0) summary->notes.push_back("re-seeded " + std::to_string(reseeded) + " dead lobes");
   }
   if (summary != nullptr) {
     summary->iterations += iterations;

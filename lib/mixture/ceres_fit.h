@@ -22,7 +22,7 @@ namespace sphc::mixture {
 struct CeresFitOptions {
   bool interleaved = false;
   int max_iterations = 60;  // all: LM iterations; interleaved: total over the rounds
-  int rounds = 6;
+  int rounds = 10;
   bool nonneg = false;
   int threads = 1;  // for the least-squares steps
   std::function<void(double)> progress_fraction;  // interleaved: after each round

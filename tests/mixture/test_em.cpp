@@ -78,8 +78,11 @@ double rms(const SphericalImage& img) {
 
 TEST_CASE("five known vMF lobes are recovered from a synthetic map", "[mixture]") {
   const Mixture truth = five_vmf_lobes();
-  const SphericalImage img = testing::render_mixture(truth, 256, 128);
-  for (const char* fit : {"reduce-em", "em"}) {
+  const SphericalImage img = testing::render_mixture(truth, 128, 64);
+  // ceres (all) from the survey's uniform random start lands in a local optimum for seed 0
+  // (Fig. 21's spread) and is not required to recover; ceres-interleaved re-seeds the lobes
+  // its linear step switches off.
+  for (const char* fit : {"reduce-em", "em", "west-em", "ceres-interleaved"}) {
     EncodeOptions eo;
     eo.spec = std::string("mix:kernel=vmf,lobes=5,fit=") + fit;
     auto r = encode_image(img, eo);
