@@ -98,7 +98,8 @@ Status MixtureModel::fit(const Target& target, const FitOptions& options, FitSum
     sum.termination = "solved";
   } else if (config_.fitter == Fitter::kEm) {
     const FitSamples samples = samples_at_most(target, kEmSamples);
-    lobes = random_lobes(k, n, samples, em_masses(samples), options.seed);
+    const std::vector<double> mass = em_masses(samples);
+    lobes = random_lobes(k, n, samples, options.seed, &mass);
     em(samples, lobes);
   } else if (config_.fitter == Fitter::kReduceEm || config_.fitter == Fitter::kWestEm) {
     const FitSamples samples = samples_at_most(target, kEmSamples);
@@ -114,7 +115,7 @@ Status MixtureModel::fit(const Target& target, const FitOptions& options, FitSum
     em(samples, lobes);
   } else {
     const FitSamples samples = samples_at_most(target, kCeresSamples);
-    mixture_.set_lobes(random_lobes(k, n, samples, em_masses(samples), options.seed));
+    mixture_.set_lobes(random_lobes(k, n, samples, options.seed));
     CeresFitOptions co;
     co.interleaved = config_.fitter == Fitter::kCeresInterleaved;
     co.nonneg = config_.nonneg;

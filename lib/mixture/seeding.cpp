@@ -100,25 +100,32 @@ Lobe lobe_from_spread(KernelType kernel, const Vec3& c, const Vec3& major, doubl
   return lobe_from_axes(c, t, u1, u2);
 }
 
-std::vector<Lobe> random_lobes(KernelType kernel, int n, const FitSamples& samples, const std::vector<double>& mass,
-                               uint64_t seed) {
+std::vector<Lobe> random_lobes(KernelType kernel, int n, const FitSamples& samples, uint64_t seed,
+                               const std::vector<double>* mass) {
   Rng rng(seed);
-  std::vector<double> cdf(samples.size());
+  const bool hemisphere = samples.domain == Domain::kHemisphere;
+  std::vector<double> cdf;
   double total = 0;
-  for (size_t s = 0; s < samples.size(); ++s) cdf[s] = (total += mass[s]);
-  const bool massless = !(total > 0);
-  const double area = (samples.domain == Domain::kSphere ? kFourPi : kTwoPi) / std::max(n, 1);
+  if (mass != nullptr) {
+    cdf.resize(samples.size());
+    for (size_t s = 0; s < samples.size(); ++s) cdf[s] = (total += (*mass)[s]);
+  }
+  const bool by_mass = total > 0 && samples.size() > 0;
+  const double area = (hemisphere ? kTwoPi : kFourPi) / std::max(n, 1);
   const double max_u1 = max_sharpness(kernel, samples.spacing());
   std::vector<Lobe> lobes;
   for (int i = 0; i < n; ++i) {
-    size_t s;
-    if (massless) {
-      s = std::min(samples.size() - 1, static_cast<size_t>(rng.uniform() * samples.size()));
-    } else {
+    Vec3 c;
+    if (by_mass) {
       const double r = rng.uniform() * total;
-      s = std::min(samples.size() - 1, static_cast<size_t>(std::upper_bound(cdf.begin(), cdf.end(), r) - cdf.begin()));
+      const auto it = std::upper_bound(cdf.begin(), cdf.end(), r);
+      c = samples.directions[std::min(samples.size() - 1, static_cast<size_t>(it - cdf.begin()))];
+    } else {  // uniform on the domain (Archimedes: z uniform in [-1, 1], or [0, 1])
+      const double z = hemisphere ? rng.uniform() : 2 * rng.uniform() - 1;
+      const double phi = kTwoPi * rng.uniform();
+      const double r = std::sqrt(std::max(0.0, 1 - z * z));
+      c = Vec3(r * std::cos(phi), r * std::sin(phi), z);
     }
-    const Vec3 c = samples.directions[s];
     const Frame f = Frame::around(c);
     const double angle = kTwoPi * rng.uniform();
     const Vec3 major = f.t * std::cos(angle) + f.b * std::sin(angle);

@@ -43,11 +43,13 @@ double max_sharpness(KernelType kernel, double spacing);
 // that maps its u to the anisotropic kernel's u.
 KernelType isotropic_counterpart(KernelType kernel, double* u_scale);
 
-// n random lobes: centres drawn in proportion to the samples' EM mass (uniform over the
-// samples when there is none), random frame angle, widths between 1/2 and 2 times the
-// area per lobe. Deterministic in seed.
-std::vector<Lobe> random_lobes(KernelType kernel, int n, const FitSamples& samples, const std::vector<double>& mass,
-                               uint64_t seed);
+// n random lobes. Centres uniform on the samples' domain (mass == nullptr: the survey's
+// random initialization of the robustness study, Fig. 21, used for Ceres), or drawn in
+// proportion to `mass` (EM; uniform when there is no mass). Random frame angle, widths
+// log-uniform between 1/2 and 2 times the area per lobe (tangent variance area / (2 pi) per
+// axis). Deterministic in seed.
+std::vector<Lobe> random_lobes(KernelType kernel, int n, const FitSamples& samples, uint64_t seed,
+                               const std::vector<double>* mass = nullptr);
 
 // Fixed-centre geometry (survey Sec. 5.3): centres from a point set and one width for all,
 // chosen so that G(cos(omega / 2)) = overlap, omega the mean nearest-neighbour angle.
