@@ -259,7 +259,12 @@ EmResult run_em(KernelType kernel, std::vector<Lobe>& lobes, const FitSamples& s
   if (n == 0 || count == 0 || !(total > 0)) return result;
   const double max_u1 = max_sharpness(kernel, samples.spacing());
   const int max_reseeds = static_cast<int>(4 * n);
-  std::vector<double> weight(n, 1.0 / n);
+  // The constant offset of the model (mixture.h) as a uniform component of the EM mixture:
+  // without it the lobes must also spend themselves on the background of a sky.
+  const bool background = options.background;
+  const double log_uniform = -std::log(samples.domain == Domain::kHemisphere ? kTwoPi : kFourPi);
+  double background_weight = background ? 1.0 / (n + 1) : 0.0;
+  std::vector<double> weight(n, background ? 1.0 / (n + 1) : 1.0 / n);
   std::vector<double> resp(n * count);  // lobe-major: resp[i * count + s] = m_s h_si
   std::vector<double> residual(count);
   std::vector<PreparedLobe> prepared(n);
@@ -272,11 +277,16 @@ EmResult run_em(KernelType kernel, std::vector<Lobe>& lobes, const FitSamples& s
       prepared[i].shape = shape_from_u(kernel, lobes[i].u1, lobes[i].u2);
       offsets[i] = log_d_offset(kernel, lobes[i].u1, lobes[i].u2) + std::log(std::max(weight[i], 1e-300));
     }
+    const double log_background = background_weight > 0 ? std::log(background_weight) + log_uniform : -INFINITY;
+    struct Step {
+      double ll = 0, background_mass = 0;
+    };
     // E-step.
-    const double log_likelihood = parallel_reduce(
-        count, chunk, options.threads, 0.0,
+    const Step step = parallel_reduce(
+        count, chunk, options.threads, Step{},
         [&](size_t begin, size_t end) {
-          double ll = 0;
+          Step part;
+          double& ll = part.ll;
           std::vector<double> lp(n);
           for (size_t s = begin; s < end; ++s) {
             const Vec3& d = samples.directions[s];
@@ -285,7 +295,7 @@ EmResult run_em(KernelType kernel, std::vector<Lobe>& lobes, const FitSamples& s
               residual[s] = -INFINITY;
               continue;
             }
-            double best = -INFINITY;
+            double best = log_background;
             for (size_t i = 0; i < n; ++i) {
               lp[i] = log_density(kernel, prepared[i], offsets[i], d);
               best = std::max(best, lp[i]);
@@ -297,16 +307,22 @@ EmResult run_em(KernelType kernel, std::vector<Lobe>& lobes, const FitSamples& s
               ll += mass[s] * -745.0;
               continue;
             }
-            double sum = 0;
+            double sum = std::exp(log_background - best);
             for (size_t i = 0; i < n; ++i) sum += std::exp(lp[i] - best);
             const double lse = best + std::log(sum);
+            part.background_mass += mass[s] * std::exp(log_background - lse);
             for (size_t i = 0; i < n; ++i) resp[i * count + s] = mass[s] * std::exp(lp[i] - lse);
             residual[s] = density - std::exp(lse);
             ll += mass[s] * lse;
           }
-          return ll;
+          return part;
         },
-        [](double a, double b) { return a + b; }) / total;
+        [](Step a, Step b) {
+          a.ll += b.ll;
+          a.background_mass += b.background_mass;
+          return a;
+        });
+    const double log_likelihood = step.ll / total;
     result.log_likelihood = log_likelihood;
     result.iterations = iter + 1;
     // M-step, one lobe per task.
@@ -326,7 +342,9 @@ EmResult run_em(KernelType kernel, std::vector<Lobe>& lobes, const FitSamples& s
     for (size_t i = 0; i < n; ++i) kept += degenerate[i] ? 0 : lobe_mass[i];
     int reseeds = 0;
     for (size_t i = 0; i < n; ++i) reseeds += degenerate[i];
-    for (size_t i = 0; i < n; ++i) weight[i] = kept > 0 ? lobe_mass[i] / kept : 1.0 / n;
+    const double all = kept + (background ? step.background_mass : 0.0);
+    for (size_t i = 0; i < n; ++i) weight[i] = all > 0 ? lobe_mass[i] / all : 1.0 / n;
+    if (background) background_weight = all > 0 ? step.background_mass / all : 0.0;
     if (reseeds > 0 && result.reseeded + reseeds <= max_reseeds) {
       // Largest residuals first, ties by index: deterministic.
       std::vector<size_t> order(count);

@@ -31,6 +31,8 @@ struct EmOptions {
   int max_iterations = 100;
   double tolerance = 1e-6;  // relative change of the log-likelihood
   int threads = 1;
+  // A uniform component for the model's constant offset (weight fitted like the lobes').
+  bool background = true;
 };
 
 struct EmResult {
