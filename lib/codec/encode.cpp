@@ -15,7 +15,7 @@ Result<EncodeResult> encode_image(const SphericalImage& image, const EncodeOptio
   const auto start = std::chrono::steady_clock::now();
   auto model = Registry::instance().create(options.spec, context);
   if (!model.ok()) return model.status();
-  const Target target(image, context.domain);
+  const Target target(image, context.domain, options.fit.threads);
   if (target.size() == 0) return Status::BadImage("no pixel lies in the " + std::string(to_string(context.domain)));
   EncodeResult result;
   SPHC_RETURN_IF_ERROR(model.value()->fit(target, options.fit, &result.summary));

@@ -13,8 +13,9 @@ namespace sphc {
 
 class Target {
  public:
-  // Keeps a reference to `image`, which must outlive the target.
-  Target(const SphericalImage& image, Domain domain);
+  // Keeps a reference to `image`, which must outlive the target. `threads` only speeds up the
+  // construction; the result does not depend on it.
+  Target(const SphericalImage& image, Domain domain, int threads = 1);
 
   const SphericalImage& image() const { return *image_; }
   Domain domain() const { return domain_; }

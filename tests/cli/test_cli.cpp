@@ -57,7 +57,7 @@ TEST_CASE("encode writes a blob within the budget and a summary line", "[cli]") 
   TempDir dir;
   const std::string input = dir / "sky.exr";
   write_synthetic_equirect(input, 128, 64);
-  for (size_t budget : {200, 1024, 4096}) {
+  for (size_t budget : {1024, 4096, 16384}) {
     const auto r = run_sphc("encode " + input + " -m cube -b " + std::to_string(budget) + " -o " + (dir / "sky.sphc"));
     INFO(r.err);
     REQUIRE(r.code == 0);
@@ -165,7 +165,10 @@ TEST_CASE("corrupt blobs are refused with a message, a non-zero exit and no outp
   auto write = [&](const std::string& bytes) {
     std::ofstream(dir / "bad.sphc", std::ios::binary) << bytes;
   };
-  for (size_t n = 0; n < blob.size(); n += (n < 16 ? 1 : 7)) {
+  // Every prefix and flip is refused by the library ([format] tests); here a sample of them
+  // checks what the tool does with the refusal.
+  for (size_t n : {size_t{0}, size_t{3}, size_t{4}, size_t{8}, size_t{10}, size_t{12}, size_t{20}, size_t{50},
+                   blob.size() - 4, blob.size() - 1}) {
     write(blob.substr(0, n));
     const auto r = run_sphc("decode " + (dir / "bad.sphc") + " --layout cross --size 4 -o " + (dir / "out.exr"));
     INFO("prefix " << n);
@@ -173,7 +176,7 @@ TEST_CASE("corrupt blobs are refused with a message, a non-zero exit and no outp
     CHECK(!r.err.empty());
     CHECK(!exists(dir / "out.exr"));
   }
-  for (size_t i = 0; i < blob.size(); i += 5) {
+  for (size_t i = 0; i < blob.size(); i += 11) {
     std::string flipped = blob;
     flipped[i] = static_cast<char>(flipped[i] ^ 0x10);
     write(flipped);

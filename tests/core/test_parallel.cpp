@@ -49,7 +49,7 @@ TEST_CASE("parallel_reduce folds partials in chunk order", "[core]") {
   }
 }
 
-TEST_CASE("parallel_chunks covers [0, n) exactly once, also for n = 0 and chunk = 0", "[core]") {
+TEST_CASE("parallel_chunks covers 0 to n exactly once, also for n = 0 and chunk = 0", "[core]") {
   for (int threads : {1, 2, 4}) {
     // Catch2 is not thread-safe: record in the workers, check afterwards.
     std::vector<int> hits(1001, 0);

@@ -152,7 +152,7 @@ TEST_CASE("an equirect image round trips exactly through EXR and its pixels keep
   fs::remove_all(dir);
 }
 
-TEST_CASE("8-bit files store values clamped and rounded, read back scaled to [0, 1]", "[io]") {
+TEST_CASE("8-bit files store values clamped and rounded, read back scaled to 0..1", "[io]") {
   const fs::path dir = scratch_folder("ldr");
   SphericalImage cube = smooth_cube(8);
   cube.pixel(0)[0] = 1.7f;   // clamps to 1

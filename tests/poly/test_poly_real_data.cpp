@@ -78,15 +78,8 @@ TEST_CASE("real NDF and LDR maps: poly fits stay within budget and improve with 
     WARN("skipped: ../shared/data not found");
     return;
   }
-  std::string ndf_map, ldr_map;
-  for (const auto& e : std::filesystem::directory_iterator(ndf)) {
-    if (e.is_directory() && ndf_map.empty()) ndf_map = e.path().string();
-  }
-  for (const auto& e : std::filesystem::directory_iterator(ldr)) {
-    if (e.is_directory() && ldr_map.empty()) ldr_map = e.path().string();
-  }
-  REQUIRE_FALSE(ndf_map.empty());
-  REQUIRE_FALSE(ldr_map.empty());
+  // Small, fixed maps keep the test fast: a 6 x 128^2 NDF and a 6 x 512^2 Quake-named skybox.
+  const std::string ndf_map = ndf + "/bunny00", ldr_map = ldr + "/irrlicht";
   check_rmse_falls(ndf_map, "makhotkin", Domain::kHemisphere, {2, 4, 6});
   check_rmse_falls(ndf_map, "zernike", Domain::kHemisphere, {2, 4, 8});
   check_rmse_falls(ldr_map, "sh", Domain::kSphere, {2, 4, 8});
