@@ -5,7 +5,7 @@
 //   bench_mixture --table [--cap S] [maps...]
 //       every fitter on real maps at 256 B and 1 KB: RMSE, SSIM, bytes, wall and CPU time;
 //       fits whose predecessor on the same map took more than S seconds are skipped
-//   bench_mixture --fig21 [--restarts R] [--size WxH] [maps...]
+//   bench_mixture --fig21 [--restarts R] [--cube F | --size WxH] [maps...]
 //       16 cos lobes: R random-init fits (seeds 0..R-1) of ceres, ceres-interleaved and em,
 //       the deterministic srbf, reduce-em and west-em; min/quartiles/median/max RMSE per map
 //       and their geometric mean over the maps (the survey's boxplot statistic)
@@ -161,17 +161,20 @@ int table(int argc, char** argv) {
 
 int fig21(int argc, char** argv) {
   std::vector<std::string> maps;
-  int restarts = 12, width = 128, height = 64;
+  // Default: cube faces of 24^2 (the survey's data are cube maps; 6 * 24^2 = the Ceres sample set).
+  int restarts = 12, width = 24, height = 0;
   for (int i = 2; i < argc; ++i) {
     if (std::strcmp(argv[i], "--restarts") == 0 && i + 1 < argc) restarts = std::atoi(argv[++i]);
     else if (std::strcmp(argv[i], "--size") == 0 && i + 1 < argc) std::sscanf(argv[++i], "%dx%d", &width, &height);
+    else if (std::strcmp(argv[i], "--cube") == 0 && i + 1 < argc) width = std::atoi(argv[++i]), height = 0;
     else maps.push_back(argv[i]);
   }
   if (maps.empty()) maps = default_maps();
   const char* random[] = {"ceres", "ceres-interleaved", "em"};
   const char* fixed[] = {"srbf:kernel=cos,lobes=16", "mix:kernel=cos,lobes=16,fit=reduce-em",
                          "mix:kernel=cos,lobes=16,fit=west-em"};
-  std::printf("Fig. 21: 16 cos lobes, %dx%d equirect (area-averaged), %d restarts\n\n", width, height, restarts);
+  if (height > 0) std::printf("Fig. 21: 16 cos lobes, %dx%d equirect (area-averaged), %d restarts\n\n", width, height, restarts);
+  else std::printf("Fig. 21: 16 cos lobes, cube %d^2 (area-averaged), %d restarts\n\n", width, restarts);
   std::printf("| map | fitter | min | q1 | median | q3 | max | CPU s per fit |\n|---|---|---|---|---|---|---|---|\n");
   std::map<std::string, std::vector<double>> log_sum;  // fitter -> summed logs of the 5 numbers
   for (const auto& path : maps) {
