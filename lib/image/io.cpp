@@ -244,9 +244,12 @@ Result<LoadedImage> read_face_files(const std::string& path, const FaceSet& set,
       return Status::BadImage(file + ": faces differ in size (" + size_text(o->width, o->height) + " here, " +
                               size_text(opened[0].width, opened[0].height) + " in " + set.files[0] + ")");
     }
-    if (g > 0 && o->kept_channels.size() != opened[0].kept_channels.size()) {
-      return Status::BadImage(file + ": faces differ in channel count (" + std::to_string(o->kept_channels.size()) +
-                              " here, " + std::to_string(opened[0].kept_channels.size()) + " in " + set.files[0] + ")");
+    // A gray face among colour faces is common in real skyboxes (Red Eclipse's jojo-city stores
+    // its bottom face as gray): it is promoted to colour. Other mixtures cannot be reconciled.
+    const size_t kept = o->kept_channels.size(), first = g > 0 ? opened[0].kept_channels.size() : kept;
+    if (g > 0 && kept != first && kept != 1 && first != 1) {
+      return Status::BadImage(file + ": faces differ in channel count (" + std::to_string(kept) + " here, " +
+                              std::to_string(first) + " in " + set.files[0] + ")");
     }
     total += static_cast<size_t>(o->width) * o->height;
     SPHC_RETURN_IF_ERROR(check_pixel_budget(path + " (six faces)", total, options));
@@ -258,6 +261,17 @@ Result<LoadedImage> read_face_files(const std::string& path, const FaceSet& set,
     if (!raw) return raw.status();
     if (options.non_finite == NonFinite::kError) SPHC_RETURN_IF_ERROR(check_finite(*raw));
     faces.push_back(std::move(*raw));
+  }
+  int channels = 1;
+  for (const RawImage& face : faces) channels = std::max(channels, face.channels);
+  for (RawImage& face : faces) {
+    if (face.channels == channels) continue;
+    std::vector<float> colour(face.data.size() * channels);
+    for (size_t p = 0; p < face.data.size(); ++p) {
+      for (int c = 0; c < channels; ++c) colour[p * channels + c] = face.data[p];
+    }
+    face.data = std::move(colour);
+    face.channels = channels;
   }
   FaceRegions regions;
   for (int g = 0; g < kCubeFaces; ++g) regions[g] = FaceRegion{g, 0, 0, set.naming->orientation[g]};

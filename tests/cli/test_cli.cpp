@@ -141,6 +141,48 @@ TEST_CASE("decode --like gives the input's layout and the reported rmse", "[cli]
   }
 }
 
+TEST_CASE("decode --like on six-face folders gives the reported rmse (HDR, NDF, LDR)", "[cli]") {
+  TempDir dir;
+  for (const char* real : {"hdr/open3d-park", "ndf/bunny00", "ldr/redeclipse-jojo-city"}) {
+    const std::string input = shared_data(real);
+    if (!exists(input)) {
+      WARN("skipped: ../shared/data not found");
+      return;
+    }
+    const auto enc = run_sphc("encode " + input + " -m cube -b 4096 -o " + (dir / "x.sphc") + " --json");
+    INFO(input << "\n" << enc.err);
+    REQUIRE(enc.code == 0);
+    const auto row = nlohmann::json::parse(enc.out);
+    const double reported = row["rmse"].get<double>();
+    const std::string back = dir / (std::string("back-") + std::filesystem::path(input).filename().string());
+    const auto dec = run_sphc("decode " + (dir / "x.sphc") + " --like " + input + " -o " + back);
+    INFO(dec.err);
+    REQUIRE(dec.code == 0);
+    // S is every texel of the six files: compare the files pairwise, texel by texel. A gray
+    // input face was promoted to colour, so it is compared against each decoded channel.
+    double sum = 0;
+    size_t count = 0;
+    for (const auto& entry : std::filesystem::directory_iterator(input)) {
+      const std::string ext = entry.path().extension().string();
+      if (ext != ".exr" && ext != ".png" && ext != ".jpg") continue;
+      const std::string decoded = (std::filesystem::path(back) / entry.path().filename()).string();
+      REQUIRE(exists(decoded));
+      int ca = 0, cb = 0;
+      const auto a = read_pixels(entry.path().string(), &ca), b = read_pixels(decoded, &cb);
+      const int used = std::min(ca, 3);
+      REQUIRE(a.size() / ca == b.size() / cb);
+      for (size_t p = 0; p < a.size() / ca; ++p) {
+        for (int c = 0; c < cb; ++c) {
+          const double d = double(a[p * ca + (used == 1 ? 0 : c)]) - b[p * cb + c];
+          sum += d * d;
+          ++count;
+        }
+      }
+    }
+    CHECK(std::sqrt(sum / count) == Approx(reported).epsilon(0.01));
+  }
+}
+
 TEST_CASE("decode to a fixed layout and size", "[cli]") {
   TempDir dir;
   write_synthetic_equirect(dir / "a.exr", 64, 32);
