@@ -61,24 +61,9 @@ ModelFamily cube_family() {
   f.section = "3.2";
   f.params = {{"size", "face size n in texels (default: the largest that fits the budget)", "", {}}, grid_fit_param()};
   f.domains = {Domain::kSphere};
-  f.create = [](ModelParams& params, const ModelContext& context) -> Result<std::unique_ptr<Model>> {
-    const auto size = params.get_int("size", 1, kMaxCubeSize);
-    const GridFit fit = read_grid_fit(params);
-    if (size) return std::unique_ptr<Model>(std::make_unique<CubeModel>(context, fit, static_cast<int>(*size)));
-    if (params.has("size")) return Status::Invalid("cube: bad size");  // reported by params.finish()
-    if (context.budget == 0) return Status::Invalid("cube: give a byte budget (-b) or size=N");
-    return largest_within_budget("cube", 1, kMaxCubeSize, context.budget,
-                                 [&](int n) { return std::make_unique<CubeModel>(context, fit, n); });
-  };
-  f.decode = [](format::ByteReader& config, const ModelContext& context) -> Result<std::unique_ptr<Model>> {
-    const uint64_t size = config.varint();
-    if (!config.ok()) return config.status();
-    if (size < 1 || size > kMaxCubeSize) {
-      return Status::Corrupt("cube: face size " + std::to_string(size) + " out of range [1, " +
-                             std::to_string(kMaxCubeSize) + "]");
-    }
-    return std::unique_ptr<Model>(std::make_unique<CubeModel>(context, GridFit::kArea, static_cast<int>(size)));
-  };
+  set_sized_grid_factory(f, kMaxCubeSize, "face size", [](const ModelContext& context, GridFit fit, int n) {
+    return std::unique_ptr<Model>(std::make_unique<CubeModel>(context, fit, n));
+  });
   return f;
 }
 

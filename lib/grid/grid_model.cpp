@@ -21,6 +21,29 @@ ParamInfo grid_fit_param() {
           "area", {"area", "lsq"}};
 }
 
+void set_sized_grid_factory(ModelFamily& family, int max_size, const std::string& size_noun, SizedGridMaker make) {
+  const std::string name = family.name;
+  family.create = [name, max_size, make](ModelParams& params, const ModelContext& context)
+      -> Result<std::unique_ptr<Model>> {
+    const auto size = params.get_int("size", 1, max_size);
+    const GridFit fit = read_grid_fit(params);
+    if (size) return make(context, fit, static_cast<int>(*size));
+    if (params.has("size")) return Status::Invalid(name + ": bad size");  // params.finish() says why
+    if (context.budget == 0) return Status::Invalid(name + ": give a byte budget (-b) or size=N");
+    return largest_within_budget(name, 1, max_size, context.budget, [&](int n) { return make(context, fit, n); });
+  };
+  family.decode = [name, max_size, size_noun, make](format::ByteReader& config, const ModelContext& context)
+      -> Result<std::unique_ptr<Model>> {
+    const uint64_t size = config.varint();
+    if (!config.ok()) return config.status();
+    if (size < 1 || size > static_cast<uint64_t>(max_size)) {
+      return Status::Corrupt(name + ": " + size_noun + " " + std::to_string(size) + " out of range [1, " +
+                             std::to_string(max_size) + "]");
+    }
+    return make(context, GridFit::kArea, static_cast<int>(size));
+  };
+}
+
 void GridModel::eval(const Vec3& d, float* out) const {
   if (values_.empty()) {
     std::fill(out, out + channels(), 0.0f);

@@ -12,6 +12,8 @@
 //         supports the samples do not determine (e.g. below the horizon on the hemisphere).
 #pragma once
 
+#include <functional>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -56,6 +58,13 @@ class GridModel : public Model {
   GridFit fit_method_;
   std::vector<float> values_;
 };
+
+// Sets family.create and family.decode for a grid whose resolution is one integer n in
+// [1, max_size]: `size=N` explicitly, else the largest n within the budget; the config is n as
+// a varint; `size_noun` names n in errors ("face size"). `make` builds the unfitted model.
+struct ModelFamily;
+using SizedGridMaker = std::function<std::unique_ptr<Model>(const ModelContext&, GridFit, int n)>;
+void set_sized_grid_factory(ModelFamily& family, int max_size, const std::string& size_noun, SizedGridMaker make);
 
 // Reads `fit=area|lsq` (default area).
 GridFit read_grid_fit(ModelParams& params);

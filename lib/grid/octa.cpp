@@ -105,24 +105,9 @@ ModelFamily octa_family() {
   f.section = "3.4";
   f.params = {{"size", "n: texels per side (default: the largest that fits the budget)", "", {}}, grid_fit_param()};
   f.domains = {Domain::kSphere, Domain::kHemisphere};
-  f.create = [](ModelParams& params, const ModelContext& context) -> Result<std::unique_ptr<Model>> {
-    const auto size = params.get_int("size", 1, kMaxOctaSize);
-    const GridFit fit = read_grid_fit(params);
-    if (size) return std::unique_ptr<Model>(std::make_unique<OctaModel>(context, fit, static_cast<int>(*size)));
-    if (params.has("size")) return Status::Invalid("octa: bad size");
-    if (context.budget == 0) return Status::Invalid("octa: give a byte budget (-b) or size=N");
-    return largest_within_budget("octa", 1, kMaxOctaSize, context.budget,
-                                 [&](int n) { return std::make_unique<OctaModel>(context, fit, n); });
-  };
-  f.decode = [](format::ByteReader& config, const ModelContext& context) -> Result<std::unique_ptr<Model>> {
-    const uint64_t size = config.varint();
-    if (!config.ok()) return config.status();
-    if (size < 1 || size > kMaxOctaSize) {
-      return Status::Corrupt("octa: size " + std::to_string(size) + " out of range [1, " +
-                             std::to_string(kMaxOctaSize) + "]");
-    }
-    return std::unique_ptr<Model>(std::make_unique<OctaModel>(context, GridFit::kArea, static_cast<int>(size)));
-  };
+  set_sized_grid_factory(f, kMaxOctaSize, "size", [](const ModelContext& context, GridFit fit, int n) {
+    return std::unique_ptr<Model>(std::make_unique<OctaModel>(context, fit, n));
+  });
   return f;
 }
 
