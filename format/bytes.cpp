@@ -1,5 +1,6 @@
 #include "format/bytes.h"
 
+#include <algorithm>
 #include <cstring>
 #include <limits>
 
@@ -20,6 +21,16 @@ void ByteWriter::f32(float v) {
   u32(x);
 }
 void ByteWriter::f16(float v) { u16(float_to_half(v)); }
+void ByteWriter::value(float v, Precision precision) {
+  if (precision == Precision::kF16) f16(std::clamp(v, -65504.0f, 65504.0f));
+  else f32(v);
+}
+
+float stored_value(float v, Precision precision) {
+  if (precision == Precision::kF32) return v;
+  return half_to_float(float_to_half(std::clamp(v, -65504.0f, 65504.0f)));
+}
+
 void ByteWriter::varint(uint64_t v) {
   while (v >= 0x80) {
     u8(static_cast<uint8_t>(v | 0x80));
@@ -66,6 +77,7 @@ float ByteReader::f32() {
   return f;
 }
 float ByteReader::f16() { return half_to_float(u16()); }
+float ByteReader::value(Precision precision) { return precision == Precision::kF16 ? f16() : f32(); }
 uint64_t ByteReader::varint() {
   uint64_t v = 0;
   for (int shift = 0; shift < 64; shift += 7) {

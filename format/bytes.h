@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "core/status.h"
+#include "format/model_kind.h"
 
 namespace sphc::format {
 
@@ -22,6 +23,8 @@ class ByteWriter {
   void f32(float v);
   void f16(float v);  // IEEE binary16, round to nearest even
   void varint(uint64_t v);  // LEB128, 1 byte per 7 bits
+  // A model parameter in the blob's storage precision; f16 clamps to +-65504 (never Inf).
+  void value(float v, Precision precision);
   void append(std::span<const uint8_t> bytes) { bytes_.insert(bytes_.end(), bytes.begin(), bytes.end()); }
   size_t size() const { return bytes_.size(); }
   const std::vector<uint8_t>& bytes() const { return bytes_; }
@@ -30,6 +33,9 @@ class ByteWriter {
  private:
   std::vector<uint8_t> bytes_;
 };
+
+// `v` as value() stores it and ByteReader::value() reads it back.
+float stored_value(float v, Precision precision);
 
 // The encoded size of varint(v).
 size_t varint_size(uint64_t v);
@@ -45,6 +51,7 @@ class ByteReader {
   float f32();
   float f16();
   uint64_t varint();
+  float value(Precision precision);
   std::span<const uint8_t> take(size_t n);
 
   size_t remaining() const { return bytes_.size() - pos_; }

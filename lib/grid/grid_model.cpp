@@ -186,22 +186,16 @@ Status GridModel::fit_least_squares(const Target& target, const FitOptions& opti
 }
 
 void GridModel::write_payload(format::ByteWriter& w) const {
-  const bool half = context().precision == Precision::kF16;
   const size_t count = support_count() * channels();
-  for (size_t i = 0; i < count; ++i) {
-    const float v = values_.empty() ? 0.0f : values_[i];
-    if (half) w.f16(std::clamp(v, -65504.0f, 65504.0f));
-    else w.f32(v);
-  }
+  for (size_t i = 0; i < count; ++i) w.value(values_.empty() ? 0.0f : values_[i], context().precision);
 }
 
 Status GridModel::read_payload(format::ByteReader& r) {
   const size_t unit = format::bytes_per_value(context().precision);
   if (!r.remaining_at_least(support_count() * channels(), unit, "grid values")) return r.status();
   allocate();
-  const bool half = context().precision == Precision::kF16;
   for (float& v : values_) {
-    v = half ? r.f16() : r.f32();
+    v = r.value(context().precision);
     if (!std::isfinite(v)) {
       r.fail("a grid value is not finite");
       break;

@@ -174,10 +174,9 @@ Status MixtureModel::read_payload(format::ByteReader& r) {
   const size_t unit = format::bytes_per_value(context().precision);
   const size_t n = static_cast<size_t>(config_.lobes);
   if (!r.remaining_at_least(n * values_per_lobe() + channels(), unit, "mixture lobes")) return r.status();
-  const bool half = context().precision == Precision::kF16;
   bool finite = true;
   auto get = [&]() {
-    const double v = half ? r.f16() : r.f32();
+    const double v = r.value(context().precision);
     finite = finite && std::isfinite(v);
     return v;
   };

@@ -22,10 +22,7 @@ const char* fit_name(PolyFit f) { return f == PolyFit::kLeastSquares ? "lsq" : "
 
 // The value as it will be stored, so that eval() before and after a round trip agree.
 float round_to_precision(double v, Precision precision) {
-  if (precision == Precision::kF16) {
-    return half_to_float(float_to_half(static_cast<float>(std::clamp(v, -65504.0, 65504.0))));
-  }
-  return static_cast<float>(v);
+  return format::stored_value(static_cast<float>(v), precision);
 }
 
 }  // namespace
@@ -142,9 +139,8 @@ Status PolyModel::read_payload(format::ByteReader& r) {
     return r.status();
   }
   coefficients_.assign(count, 0.0f);
-  const bool half = context().precision == Precision::kF16;
   for (float& v : coefficients_) {
-    v = half ? r.f16() : r.f32();
+    v = r.value(context().precision);
     if (!std::isfinite(v)) {
       r.fail("a polynomial coefficient is not finite");
       break;

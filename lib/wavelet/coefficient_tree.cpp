@@ -9,11 +9,6 @@
 namespace sphc {
 namespace {
 
-void write_value(format::ByteWriter& w, float v, format::Precision precision) {
-  if (precision == format::Precision::kF16) w.f16(std::clamp(v, -65504.0f, 65504.0f));
-  else w.f32(v);
-}
-
 size_t pointer_bytes(uint32_t index) {
   return format::varint_size(index == CoefficientTree::kNone ? 0 : uint64_t{index} + 1);
 }
@@ -25,17 +20,12 @@ void CoefficientTree::write(format::ByteWriter& w, format::Precision precision) 
   w.varint(node_count());
   for (size_t n = 0; n < node_count(); ++n) {
     w.varint(first_child[n] == kNone ? 0 : uint64_t{first_child[n]} + 1);
-    for (int k = 0; k < values_per_node; ++k) write_value(w, deltas[n * values_per_node + k], precision);
+    for (int k = 0; k < values_per_node; ++k) w.value(deltas[n * values_per_node + k], precision);
   }
 }
 
-float stored_value(float v, format::Precision precision) {
-  if (precision == format::Precision::kF32) return v;
-  return half_to_float(float_to_half(std::clamp(v, -65504.0f, 65504.0f)));
-}
-
 void CoefficientTree::round_to(format::Precision precision) {
-  for (float& v : deltas) v = stored_value(v, precision);
+  for (float& v : deltas) v = format::stored_value(v, precision);
 }
 
 size_t tree_bytes(const CoefficientTree& tree, format::Precision precision) {
@@ -63,7 +53,6 @@ Status CoefficientTree::read(format::ByteReader& r, format::Precision precision,
   }
   first_child.assign(count, kNone);
   deltas.assign(count * per_node, 0.0f);
-  const bool half = precision == format::Precision::kF16;
   for (size_t n = 0; n < count; ++n) {
     const uint64_t child = r.varint();
     if (child != 0) {
@@ -80,7 +69,7 @@ Status CoefficientTree::read(format::ByteReader& r, format::Precision precision,
       first_child[n] = static_cast<uint32_t>(first);
     }
     for (int k = 0; k < per_node; ++k) {
-      const float v = half ? r.f16() : r.f32();
+      const float v = r.value(precision);
       if (!std::isfinite(v)) return Status::Corrupt("wavelet tree: a delta of node " + std::to_string(n) + " is not finite");
       deltas[n * per_node + k] = v;
     }

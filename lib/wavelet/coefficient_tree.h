@@ -88,7 +88,5 @@ class DenseTree {
 
 // Bytes of the tree part of the payload (roots, count, records), as write() produces them.
 size_t tree_bytes(const CoefficientTree& tree, format::Precision precision);
-// `v` as stored with `precision` (f16: clamped to +-65504 and rounded to nearest even).
-float stored_value(float v, format::Precision precision);
 
 }  // namespace sphc

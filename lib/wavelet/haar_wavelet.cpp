@@ -37,18 +37,13 @@ class HaarWaveletModel final : public Model {
   void write_config(format::ByteWriter& w) const override { w.varint(static_cast<uint64_t>(levels_)); }
 
   void write_payload(format::ByteWriter& w) const override {
-    const bool half = context().precision == Precision::kF16;
-    for (float v : lambda_) {
-      if (half) w.f16(std::clamp(v, -65504.0f, 65504.0f));
-      else w.f32(v);
-    }
+    for (float v : lambda_) w.value(v, context().precision);
     tree_.write(w, context().precision);
   }
 
   Status read_payload(format::ByteReader& r) override {
-    const bool half = context().precision == Precision::kF16;
     for (float& v : lambda_) {
-      v = half ? r.f16() : r.f32();
+      v = r.value(context().precision);
       if (r.ok() && !std::isfinite(v)) return Status::Corrupt("haar: a face mean is not finite");
     }
     if (!r.ok()) return r.status();
@@ -211,7 +206,7 @@ Status HaarWaveletModel::fit(const Target& target, const FitOptions& options, Fi
   prepare_synthesis();
   // Keep in memory what the blob stores, so the model and its decoded blob agree.
   tree_.round_to(context().precision);
-  for (float& v : lambda_) v = stored_value(v, context().precision);
+  for (float& v : lambda_) v = format::stored_value(v, context().precision);
   if (summary) {
     summary->method = "Haar analysis (area-weighted) + rate-distortion pruning";
     summary->termination = "converged";

@@ -45,17 +45,12 @@ class LinearWaveletModel final : public Model {
     w.u8(lift_ ? 1 : 0);
   }
   void write_payload(format::ByteWriter& w) const override {
-    const bool half = context().precision == Precision::kF16;
-    for (float v : lambda_) {
-      if (half) w.f16(std::clamp(v, -65504.0f, 65504.0f));
-      else w.f32(v);
-    }
+    for (float v : lambda_) w.value(v, context().precision);
     tree_.write(w, context().precision);
   }
   Status read_payload(format::ByteReader& r) override {
-    const bool half = context().precision == Precision::kF16;
     for (float& v : lambda_) {
-      v = half ? r.f16() : r.f32();
+      v = r.value(context().precision);
       if (r.ok() && !std::isfinite(v)) return Status::Corrupt("wavelet-linear: a vertex value is not finite");
     }
     if (!r.ok()) return r.status();
@@ -195,7 +190,7 @@ Status LinearWaveletModel::fit(const Target& target, const FitOptions& options, 
   }
   // Keep in memory what the blob stores, so the model and its decoded blob agree.
   tree_.round_to(context().precision);
-  for (float& v : lambda_) v = stored_value(v, context().precision);
+  for (float& v : lambda_) v = format::stored_value(v, context().precision);
   if (summary) {
     summary->method = std::string("linear vertex wavelet analysis") + (lift_ ? " with lifting" : "") +
                       " + rate-distortion pruning";

@@ -108,11 +108,7 @@ void Wavelet2dModel::write_coefficients(format::ByteWriter& w, const std::vector
                                         const std::vector<float>& values) const {
   w.varint(index.size());
   for (size_t k = 0; k < index.size(); ++k) w.varint(k == 0 ? index[0] : index[k] - index[k - 1] - 1);
-  const bool half = context().precision == Precision::kF16;
-  for (float v : values) {
-    if (half) w.f16(std::clamp(v, -65504.0f, 65504.0f));
-    else w.f32(v);
-  }
+  for (float v : values) w.value(v, context().precision);
 }
 
 size_t Wavelet2dModel::coefficient_bytes(const std::vector<uint32_t>& index) const {
@@ -211,7 +207,7 @@ Status Wavelet2dModel::fit(const Target& target, const FitOptions& options, FitS
     for (int ch = 0; ch < c; ++ch) {
       const float v = static_cast<float>(coefficients[static_cast<size_t>(index_[k]) * c + ch]);
       // Keep in memory what the blob stores, so the model and its decoded blob agree.
-      values_[k * c + ch] = stored_value(v, context().precision);
+      values_[k * c + ch] = format::stored_value(v, context().precision);
     }
   }
   reconstruct();
@@ -246,9 +242,8 @@ Status Wavelet2dModel::read_payload(format::ByteReader& r) {
     next = position + 1;
   }
   values_.assign(count * channels(), 0.0f);
-  const bool half = context().precision == Precision::kF16;
   for (float& v : values_) {
-    v = half ? r.f16() : r.f32();
+    v = r.value(context().precision);
     if (r.ok() && !std::isfinite(v)) return Status::Corrupt("wavelet2d: a coefficient is not finite");
   }
   if (!r.ok()) return r.status();
