@@ -12,6 +12,8 @@
 // of the domain (the horizon of a hemisphere map) clamps to the edge texel instead.
 #pragma once
 
+#include <algorithm>
+#include <cmath>
 #include <cstdint>
 #include <vector>
 
@@ -57,6 +59,17 @@ class TexelAtlas {
   // Bilinear taps (at most 4) at a direction or at a chart point; weights >= 0, sum 1.
   int taps(const Vec3& d, Tap* out) const { return taps_at(mapping_->locate(d), out); }
   int taps_at(const ChartPoint& p, Tap* out) const;
+  // The texel (p.chart, *i, *j) of p's largest bilinear tap, i.e. the texel holding p, with
+  // taps_at()'s tie rule (the lower texel on a shared texel border). False where that tap lies
+  // beyond the chart (p exactly on the chart's low border); callers then resolve it with taps.
+  bool largest_tap_at(const ChartPoint& p, int* i, int* j) const {
+    const double x = std::clamp(p.x, 0.0, 1.0) * width_ - 0.5, y = std::clamp(p.y, 0.0, 1.0) * height_ - 0.5;
+    const int i0 = std::min(static_cast<int>(std::floor(x)), width_ - 1);
+    const int j0 = std::min(static_cast<int>(std::floor(y)), height_ - 1);
+    *i = x - i0 > 0.5 ? i0 + 1 : i0;
+    *j = y - j0 > 0.5 ? j0 + 1 : j0;
+    return *i >= 0 && *j >= 0;
+  }
   Vec3 texel_direction(size_t index) const;
   int width() const { return width_; }
   int height() const { return height_; }

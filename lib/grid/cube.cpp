@@ -18,6 +18,15 @@ class CubeModel final : public GridModel {
   std::string spec() const override { return "cube:size=" + std::to_string(size_) + ",fit=" + fit_name(); }
   size_t support_count() const override { return 6ull * size_ * size_; }
   int taps(const Vec3& d, Tap* out) const override { return cube_bilinear_taps(size_, d, out); }
+  // cube_bilinear_taps' largest tap without resolving the taps beyond the face edges.
+  uint32_t cell(const Vec3& d) const override {
+    const CubeCoord c = cube_coord(d);
+    const double x = c.u * size_ - 0.5, y = c.v * size_ - 0.5;
+    const int i0 = static_cast<int>(std::floor(x)), j0 = static_cast<int>(std::floor(y));
+    const int i = x - i0 > 0.5 ? i0 + 1 : i0, j = y - j0 > 0.5 ? j0 + 1 : j0;
+    if (i < 0 || j < 0 || i >= size_ || j >= size_) return GridModel::cell(d);
+    return static_cast<uint32_t>((static_cast<size_t>(c.face) * size_ + j) * size_ + i);
+  }
   Vec3 support_direction(size_t index) const override {
     const size_t per_face = static_cast<size_t>(size_) * size_;
     const int face = static_cast<int>(index / per_face);

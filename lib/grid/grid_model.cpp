@@ -71,6 +71,12 @@ int largest_tap(const Tap* t, int n) {
 
 }  // namespace
 
+uint32_t GridModel::cell(const Vec3& d) const {
+  Tap t[kMaxTaps];
+  const int n = taps(d, t);
+  return t[largest_tap(t, n)].index;
+}
+
 Status GridModel::fit(const Target& target, const FitOptions& options, FitSummary* summary) {
   if (target.channels() != channels()) return Status::Invalid("target has a different channel count than the model");
   allocate();
@@ -93,10 +99,8 @@ Status GridModel::fit_area(const Target& target, const FitOptions& options) {
       target.size(), chunk, options.threads, Acc{},
       [&](size_t begin, size_t end) {
         Acc a{std::vector<double>(m * c, 0.0), std::vector<double>(m, 0.0)};
-        Tap t[kMaxTaps];
         for (size_t s = begin; s < end; ++s) {
-          const int n = taps(target.direction(s), t);
-          const uint32_t cell = t[largest_tap(t, n)].index;
+          const uint32_t cell = this->cell(target.direction(s));
           const double w = target.solid_angle(s);
           const float* v = target.value(s);
           for (int ch = 0; ch < c; ++ch) a.sum[cell * c + ch] += w * v[ch];
@@ -129,21 +133,45 @@ Status GridModel::fit_least_squares(const Target& target, const FitOptions& opti
   // Rows of A^T A as small (column, value) lists: an interpolation couples only neighbours.
   std::vector<std::vector<std::pair<uint32_t, double>>> rows(m);
   std::vector<double> rhs(m * c, 0.0);
+  // Consecutive samples mostly have the same taps (an input row crosses a cell in many
+  // samples): their products go into a dense block, added to the rows when the taps change,
+  // so the row search runs once per run of samples instead of n^2 times per sample.
+  uint32_t block_index[kMaxTaps];
+  int block_n = 0;
+  double block[kMaxTaps][kMaxTaps];
+  std::vector<double> block_rhs(static_cast<size_t>(kMaxTaps) * c);
+  auto flush = [&] {
+    for (int a = 0; a < block_n; ++a) {
+      auto& row = rows[block_index[a]];
+      for (int b = 0; b < block_n; ++b) {
+        auto it = std::find_if(row.begin(), row.end(), [&](const auto& e) { return e.first == block_index[b]; });
+        if (it == row.end()) row.emplace_back(block_index[b], block[a][b]);
+        else it->second += block[a][b];
+      }
+      for (int ch = 0; ch < c; ++ch) rhs[block_index[a] * c + ch] += block_rhs[a * c + ch];
+    }
+  };
   Tap t[kMaxTaps];
   for (size_t s = 0; s < target.size(); ++s) {
     const int n = taps(target.direction(s), t);
+    bool same = n == block_n;
+    for (int a = 0; same && a < n; ++a) same = t[a].index == block_index[a];
+    if (!same) {
+      flush();
+      block_n = n;
+      for (int a = 0; a < n; ++a) {
+        block_index[a] = t[a].index;
+        std::fill(block[a], block[a] + n, 0.0);
+      }
+      std::fill(block_rhs.begin(), block_rhs.end(), 0.0);
+    }
     const float* v = target.value(s);
     for (int a = 0; a < n; ++a) {
-      auto& row = rows[t[a].index];
-      for (int b = 0; b < n; ++b) {
-        const double w = t[a].weight * t[b].weight;
-        auto it = std::find_if(row.begin(), row.end(), [&](const auto& e) { return e.first == t[b].index; });
-        if (it == row.end()) row.emplace_back(t[b].index, w);
-        else it->second += w;
-      }
-      for (int ch = 0; ch < c; ++ch) rhs[t[a].index * c + ch] += t[a].weight * v[ch];
+      for (int b = 0; b < n; ++b) block[a][b] += t[a].weight * t[b].weight;
+      for (int ch = 0; ch < c; ++ch) block_rhs[a * c + ch] += t[a].weight * v[ch];
     }
   }
+  flush();
   // Regularization: eps times the graph Laplacian of the coupling pattern, plus a tiny ridge so
   // that supports no sample reaches are still determined (pulled to their neighbours).
   double mean_diag = 0;

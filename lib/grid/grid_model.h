@@ -4,8 +4,10 @@
 //
 // Fitting, `fit=area|lsq`:
 //   area  the survey's resampling: each support becomes the solid-angle-weighted mean of the
-//         target samples in its cell (the samples whose largest tap is that support); a support
-//         with no sample takes the target's value at its own direction. O(|S|).
+//         target samples in its cell (cell(): the samples whose largest tap is that support); a
+//         support with no sample takes the target's value at its own direction. O(|S|), one
+//         cell() per sample: models override cell() with a direct computation, because the
+//         full taps (seam resolution, weights) cost several times a pass over the samples.
 //   lsq   the least-squares support values under the model's own interpolation, minimizing the
 //         RMSE the metrics report: sparse normal equations (A^T A + eps L) x = A^T b, solved by
 //         a sparse Cholesky factorization; the small graph-Laplacian term eps L only decides
@@ -18,6 +20,7 @@
 #include <vector>
 
 #include "core/tap.h"
+#include "grid/chart_atlas.h"
 #include "model/model.h"
 #include "model/params.h"
 
@@ -38,6 +41,10 @@ class GridModel : public Model {
   virtual size_t support_count() const = 0;
   // The interpolation at d: writes up to kMaxTaps taps whose weights sum to 1, returns the count.
   virtual int taps(const Vec3& d, Tap* out) const = 0;
+  // The support whose cell holds d: the support of d's largest tap (ties: the first of taps()).
+  // The default evaluates taps(); overrides must return the same support (the family test
+  // checks it) and exist only to be faster.
+  virtual uint32_t cell(const Vec3& d) const;
   // A direction inside the support's cell (used for supports without samples).
   virtual Vec3 support_direction(size_t index) const = 0;
 
@@ -47,6 +54,12 @@ class GridModel : public Model {
   std::vector<float>& values() { return values_; }
 
  protected:
+  // cell() of a model whose taps at d are atlas.taps_at(p): the atlas's largest tap, or the
+  // default cell() where that tap lies beyond the chart.
+  uint32_t atlas_cell(const TexelAtlas& atlas, const ChartPoint& p, const Vec3& d) const {
+    int i, j;
+    return atlas.largest_tap_at(p, &i, &j) ? atlas.index(p.chart, i, j) : GridModel::cell(d);
+  }
   // Support values are allocated by fit() and read_payload() only, so that decoding a hostile
   // config cannot allocate more than the payload's size justifies.
   void allocate() { values_.assign(support_count() * channels(), 0.0f); }

@@ -160,6 +160,11 @@ class HealpixModel final : public GridModel {
     }
     return count;
   }
+  uint32_t cell(const Vec3& d) const override {
+    const ChartPoint p = mapping_.locate(d);
+    int i, j;
+    return atlas_.largest_tap_at(p, &i, &j) ? healpix_xyf_to_ring(nside_, i, j, p.chart) : GridModel::cell(d);
+  }
   Vec3 support_direction(size_t index) const override { return healpix_ring_centre(nside_, index); }
   void write_config(format::ByteWriter& w) const override { w.varint(static_cast<uint64_t>(nside_)); }
   nlohmann::json describe() const override {

@@ -43,7 +43,7 @@ class HemiMapping final : public ChartMapping {
   ChartPoint locate(const Vec3& d) const override {
     const int chart = sphere_ && d.z < 0 ? 1 : 0;
     const double z = std::max(0.0, chart == 1 ? -d.z : d.z);  // below the horizon: the horizon
-    const double planar = std::hypot(d.x, d.y);
+    const double planar = std::sqrt(d.x * d.x + d.y * d.y);  // not hypot: d is a unit vector, and hypot is slow
     // Disc radius of the projection; direction in the plane from (x, y) (or +x at the pole).
     const double r = projection_ == Projection::kPlain ? std::sqrt(std::max(0.0, (1 - z) * (1 + z)))
                                                        : std::sqrt(std::max(0.0, 1 - z));
@@ -147,6 +147,14 @@ class HemiModel final : public GridModel {
       count += lower;
     }
     return count;
+  }
+  // Outside the sphere's blend band the taps are one chart's: its largest tap.
+  uint32_t cell(const Vec3& d) const override {
+    if (mapping_.chart_count() == 1) return atlas_cell(atlas_, mapping_.locate(d), d);
+    if (std::abs(d.z) < 1.0 / size_) return GridModel::cell(d);
+    ChartPoint p = mapping_.locate(d);
+    p.chart = d.z > 0 ? 0 : 1;
+    return atlas_cell(atlas_, p, d);
   }
   Vec3 support_direction(size_t index) const override { return atlas_.texel_direction(index); }
   void write_config(format::ByteWriter& w) const override {

@@ -78,6 +78,7 @@ class OctaModel final : public GridModel {
   std::string spec() const override { return "octa:size=" + std::to_string(size_) + ",fit=" + fit_name(); }
   size_t support_count() const override { return atlas_.texel_count(); }
   int taps(const Vec3& d, Tap* out) const override { return atlas_.taps(d, out); }
+  uint32_t cell(const Vec3& d) const override { return atlas_cell(atlas_, mapping_.locate(d), d); }
   Vec3 support_direction(size_t index) const override { return atlas_.texel_direction(index); }
   void write_config(format::ByteWriter& w) const override { w.varint(static_cast<uint64_t>(size_)); }
   nlohmann::json describe() const override {

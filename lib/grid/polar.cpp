@@ -74,6 +74,17 @@ class PolarModel final : public GridModel, private ChartMapping {
     return 4;
   }
 
+  // The largest of the four texel taps; the pole bands take the default (pole or row texel).
+  uint32_t cell(const Vec3& d) const override {
+    const ChartPoint p = locate(d);
+    const double x = p.x * columns_ - 0.5, y = p.y * rows_ - 0.5;
+    if (y < 0 || y > rows_ - 1 || rows_ == 1) return GridModel::cell(d);
+    const int i0 = static_cast<int>(std::floor(x));
+    const int j0 = std::min(static_cast<int>(std::floor(y)), rows_ - 2);
+    const int i = ((x - i0 > 0.5 ? i0 + 1 : i0) + columns_) % columns_;
+    return static_cast<uint32_t>((y - j0 > 0.5 ? j0 + 1 : j0) * columns_ + i);
+  }
+
   Vec3 support_direction(size_t index) const override {
     if (index == texels()) return Vec3(0, 0, 1);
     if (index == texels() + 1) return Vec3(0, 0, -1);

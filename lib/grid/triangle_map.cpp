@@ -161,9 +161,16 @@ class TriangleMapModel final : public GridModel {
     return best;
   }
 
-  int taps(const Vec3& d, Tap* out) const override {
+  // The small triangle holding d: face t, its three grid vertices and barycentric weights.
+  struct Corners {
+    int t;
+    int x[3], y[3];
+    double w[3];
+  };
+  Corners corners(const Vec3& d) const {
     double alpha, beta;
-    const int t = face_of(d, &alpha, &beta);
+    Corners c;
+    c.t = face_of(d, &alpha, &beta);
     const double X = alpha * n_, Y = beta * n_;
     int x = std::min(static_cast<int>(X), n_ - 1), y = std::min(static_cast<int>(Y), n_ - 1);
     double s = X - x, u = Y - y;
@@ -172,16 +179,24 @@ class TriangleMapModel final : public GridModel {
       s = X - x;
     }
     if (s + u > 1 && x + y <= n_ - 2) {  // upper triangle of the cell
-      out[0] = Tap{address(t, x + 1, y + 1), s + u - 1};
-      out[1] = Tap{address(t, x + 1, y), 1 - u};
-      out[2] = Tap{address(t, x, y + 1), 1 - s};
+      c = {c.t, {x + 1, x + 1, x}, {y + 1, y, y + 1}, {s + u - 1, 1 - u, 1 - s}};
     } else {
       u = std::min(u, 1 - s);
-      out[0] = Tap{address(t, x, y), 1 - s - u};
-      out[1] = Tap{address(t, x + 1, y), s};
-      out[2] = Tap{address(t, x, y + 1), u};
+      c = {c.t, {x, x + 1, x}, {y, y, y + 1}, {1 - s - u, s, u}};
     }
+    return c;
+  }
+
+  int taps(const Vec3& d, Tap* out) const override {
+    const Corners c = corners(d);
+    for (int k = 0; k < 3; ++k) out[k] = Tap{address(c.t, c.x[k], c.y[k]), c.w[k]};
     return 3;
+  }
+  // The largest tap with one address() instead of three.
+  uint32_t cell(const Vec3& d) const override {
+    const Corners c = corners(d);
+    const int k = c.w[1] > c.w[0] ? (c.w[2] > c.w[1] ? 2 : 1) : (c.w[2] > c.w[0] ? 2 : 0);
+    return address(c.t, c.x[k], c.y[k]);
   }
 
   Vec3 grid_point(int t, double x, double y) const {

@@ -101,6 +101,37 @@ TEST_CASE("every grid model: direction -> cell -> direction round trips", "[grid
   }
 }
 
+// cell() drives the area fit; the models' fast overrides must agree with the definition (the
+// support of the largest tap, the first of equal ones) everywhere, including the pixel centres
+// of the usual inputs and the directions exactly on seams.
+TEST_CASE("every grid model: cell is the support of the largest tap", "[grid]") {
+  std::mt19937_64 rng(3);
+  auto dirs = special_directions();
+  for (int k = 0; k < 3000; ++k) dirs.push_back(random_direction(rng));
+  for (const SphericalImage& image : {SphericalImage::cube(32, 1), SphericalImage::equirect(128, 64, 1)}) {
+    for (size_t p = 0; p < image.pixel_count(); ++p) dirs.push_back(image.pixel_direction(p));
+  }
+  for (const auto& v : all_grid_variants()) {
+    for (size_t budget : {300u, 4096u}) {
+      auto model = make_grid(v, budget);
+      if (!model) continue;
+      INFO(model->spec() << " on the " << to_string(v.domain));
+      size_t mismatches = 0;
+      for (Vec3 d : dirs) {
+        if (!in_domain(v.domain, d)) d.z = -d.z;
+        Tap t[kMaxTaps];
+        const int n = model->taps(d, t);
+        int best = 0;
+        for (int k = 1; k < n; ++k) best = t[k].weight > t[best].weight ? k : best;
+        if (model->cell(d) != t[best].index) {
+          if (mismatches++ < 3) UNSCOPED_INFO("d = (" << d.x << ", " << d.y << ", " << d.z << ")");
+        }
+      }
+      CHECK(mismatches == 0);
+    }
+  }
+}
+
 TEST_CASE("every grid model: reconstruction is continuous across every seam", "[grid]") {
   // Random support values; walk great circles through the poles, the equator (octahedral fold,
   // hemisphere pair), phi = 0 (polar wrap), cube/HEALPix/Isocube face borders and the
