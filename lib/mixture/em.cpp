@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <numeric>
 
 #include "core/parallel.h"
@@ -57,6 +58,12 @@ double gauss_u(double r, double lo, double hi) {
 
 constexpr double kMinZ = 1e-9;
 
+// Responsibilities below e^-40 of the largest term are dropped (set to zero, their density
+// not evaluated): e^-40 = 4e-18 is below half an ulp of the log-sum-exp's sum (>= 1), and
+// the M-step skips zero weights. This is the sparse EM of survey Sec. 5.5.5 (Neal and
+// Hinton) with a threshold at rounding level, so the fit is that of the dense EM.
+constexpr double kNegligibleLog = 40;
+
 // Kent maximum likelihood for a given frame: Kent is an exponential family, so the likelihood
 // is stationary where the model moments match the data, d log c / d kappa = E[z] = r and
 // d log c / d beta = E[y^2 - x^2] = q. Newton from Kent's moment estimates, derivatives of
@@ -103,12 +110,20 @@ Lobe kent_maximum_likelihood(const Lobe& start, double r, double q, double max_u
 Lobe m_step_lobe(KernelType kernel, std::span<const Vec3> directions, std::span<const double> weights, double max_u1,
                  bool* degenerate) {
   *degenerate = false;
+  // The samples of positive weight, in order (the sparse E-step leaves most weights zero;
+  // branch-free compaction, the sums below run over these only).
+  std::vector<uint32_t> support(directions.size());
+  size_t count = 0;
+  for (size_t i = 0; i < directions.size(); ++i) {
+    support[count] = static_cast<uint32_t>(i);
+    count += weights[i] > 0;
+  }
+  support.resize(count);
   double n = 0;
   Vec3 mu;
   double s[6] = {0, 0, 0, 0, 0, 0};  // xx xy xz yy yz zz
-  for (size_t i = 0; i < directions.size(); ++i) {
+  for (const uint32_t i : support) {
     const double w = weights[i];
-    if (!(w > 0)) continue;
     const Vec3& d = directions[i];
     n += w;
     mu += d * w;
@@ -134,9 +149,8 @@ Lobe m_step_lobe(KernelType kernel, std::span<const Vec3> directions, std::span<
   // Weighted sums in that frame over the kernel's support.
   auto sum = [&](auto&& term) {
     double acc = 0, mass = 0;
-    for (size_t i = 0; i < directions.size(); ++i) {
+    for (const uint32_t i : support) {
       const double w = weights[i];
-      if (!(w > 0)) continue;
       const Vec3& d = directions[i];
       const double z = dot(d, c);
       if (is_clamped(kernel) && z < kMinZ) continue;
@@ -287,7 +301,8 @@ EmResult run_em(KernelType kernel, std::vector<Lobe>& lobes, const FitSamples& s
         [&](size_t begin, size_t end) {
           Step part;
           double& ll = part.ll;
-          std::vector<double> lp(n);
+          std::vector<double> lp(n), bound(n);
+          std::vector<size_t> candidate(n);
           for (size_t s = begin; s < end; ++s) {
             const Vec3& d = samples.directions[s];
             if (!(mass[s] > 0)) {
@@ -295,8 +310,29 @@ EmResult run_em(KernelType kernel, std::vector<Lobe>& lobes, const FitSamples& s
               residual[s] = -INFINITY;
               continue;
             }
-            double best = log_background;
+            // Sparse E-step: the exact density only where the cheap bound can matter. The lobe
+            // of the largest bound comes first: its density is a lower bound of the largest
+            // term, and lobes whose bound is kNegligibleLog below it are skipped.
+            double largest = -INFINITY;
             for (size_t i = 0; i < n; ++i) {
+              const FrameT<double>& f = prepared[i].frame;
+              const double z = f.c[0] * d.x + f.c[1] * d.y + f.c[2] * d.z;
+              bound[i] = offsets[i] + log_d_bound(kernel, z, prepared[i].shape);
+              largest = std::max(largest, bound[i]);
+            }
+            const size_t first = static_cast<size_t>(std::find(bound.begin(), bound.end(), largest) - bound.begin());
+            double best = log_background;
+            if (first < n) best = std::max(best, log_density(kernel, prepared[first], offsets[first], d));
+            // Branch-free compaction of the candidates (the skip pattern is unpredictable).
+            size_t candidates = 0;
+            const double cut = best - kNegligibleLog;
+            for (size_t i = 0; i < n; ++i) {
+              lp[i] = -INFINITY;
+              candidate[candidates] = i;
+              candidates += !(bound[i] < cut);
+            }
+            for (size_t k = 0; k < candidates; ++k) {
+              const size_t i = candidate[k];
               lp[i] = log_density(kernel, prepared[i], offsets[i], d);
               best = std::max(best, lp[i]);
             }
@@ -307,11 +343,17 @@ EmResult run_em(KernelType kernel, std::vector<Lobe>& lobes, const FitSamples& s
               ll += mass[s] * -745.0;
               continue;
             }
-            double sum = std::exp(log_background - best);
-            for (size_t i = 0; i < n; ++i) sum += std::exp(lp[i] - best);
+            // lp becomes exp(lp - best), zero where negligible; h_si = lp[i] / sum.
+            const double background_term = std::exp(log_background - best);
+            double sum = background_term;
+            for (size_t i = 0; i < n; ++i) {
+              lp[i] = lp[i] >= best - kNegligibleLog ? std::exp(lp[i] - best) : 0.0;
+              sum += lp[i];
+            }
             const double lse = best + std::log(sum);
-            part.background_mass += mass[s] * std::exp(log_background - lse);
-            for (size_t i = 0; i < n; ++i) resp[i * count + s] = mass[s] * std::exp(lp[i] - lse);
+            const double scale = mass[s] / sum;
+            part.background_mass += scale * background_term;
+            for (size_t i = 0; i < n; ++i) resp[i * count + s] = scale * lp[i];
             residual[s] = density - std::exp(lse);
             ll += mass[s] * lse;
           }

@@ -4,7 +4,10 @@
 // share the lobe geometry fitted on luminance; amplitudes come from least squares afterwards.
 //
 // E-step (Eq. 21) in log space: h_si = w_i D_i(d_s) / sum_k w_k D_k(d_s), parallel over fixed
-// chunks of samples. M-step per lobe (parallel over lobes, each a fixed sum over samples):
+// chunks of samples. Sparse (survey Sec. 5.5.5): a lobe whose cheap upper bound
+// (kernels.h log_d_bound) is e^-40 below the sample's largest term gets h_si = 0 without
+// its exact density, and the M-step sums over the non-zero h_si only; e^-40 is below the
+// rounding of the sums, so the fit is the dense EM's. M-step per lobe (parallel over lobes, each a fixed sum over samples):
 // centre = normalized weighted mean (5.5.2); anisotropic frames from the eigenvectors of the
 // tangent-plane scatter of S_i (5.5.3); sharpness by each kernel's estimate (em.cpp lists
 // them and their derivations; docs/errata.md records where they differ from the survey).

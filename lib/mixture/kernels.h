@@ -21,6 +21,7 @@
 //   asg           alpha = e^u1, beta = e^u2 (Xu et al.: z exp(-alpha x^2 - beta y^2))
 #pragma once
 
+#include <algorithm>
 #include <cmath>
 #include <cstdint>
 #include <optional>
@@ -170,6 +171,40 @@ T eval_g(KernelType k, const T& x, const T& y, const T& z, const T& s2, const Sh
 double log_d(KernelType k, const Local& l, double u1, double u2);
 // The same with the normalization log_d_offset(k, u1, u2) precomputed (EM, quadrature).
 double log_d_with_offset(KernelType k, const Local& l, const Shape<double>& shape, double offset);
+// An upper bound of log D - offset over every direction at cosine z from the lobe centre,
+// from z alone and without a transcendental function (log v <= v - 1, -log v <= 1/v - 1,
+// the smaller of two anisotropic exponents): the sparse E-step (em.cpp) skips the exact
+// density of lobes whose bound is already negligible at a sample.
+// Inline: EM calls it for every sample and lobe.
+inline double log_d_bound(KernelType k, double z, const Shape<double>& sh) {
+  if (is_clamped(k) && !(z > 0)) return -INFINITY;
+  const double s2 = std::max(1 - z * z, 0.0);
+  switch (k) {
+    case KernelType::kCos:  // lambda log z <= lambda (z - 1)
+      return sh.p * (z - 1);
+    case KernelType::kVmf:
+      return -sh.p * (1 - z);
+    case KernelType::kGauss:
+      return (z - 1) - sh.p * s2;
+    case KernelType::kBeckmann:  // -tan^2 / lambda^2 - 3 log z
+      return -sh.p * s2 / (z * z) + 3 * (1 / z - 1);
+    case KernelType::kGgx:  // q - 2 log(p z^2 + s2) + log z
+      return sh.q + 2 * (1 / (sh.p * z * z + s2) - 1) + (z - 1);
+    case KernelType::kAbelPoisson:
+      return sh.r + 1.5 * (1 / (sh.p * sh.p + 2 * sh.q * (1 - z)) - 1);
+    case KernelType::kCosAniso:  // (alpha x^2 + beta y^2) / s2 >= min(alpha, beta), log z <= 0
+      return std::min(sh.p, sh.q) * (z - 1);
+    case KernelType::kBeckmannAniso:
+      return -std::min(sh.p, sh.q) * s2 / (z * z) + 3 * (1 / z - 1);
+    case KernelType::kGgxAniso:
+      return 2 * (1 / (z * z + std::min(sh.p, sh.q) * s2) - 1) + (z - 1);
+    case KernelType::kKent:  // y^2 - x^2 <= s2
+      return -sh.p * (1 - z) + sh.q * s2;
+    case KernelType::kAsg:
+      return (z - 1) - std::min(sh.p, sh.q) * s2;
+  }
+  return INFINITY;
+}
 // log of the normalization: log D = log G + log_d_offset(...) for kernels whose D is
 // proportional to G; for Beckmann and GGX log D = log G + log_d_offset + the cos factors
 // (handled in log_d).

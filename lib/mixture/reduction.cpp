@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <queue>
+#include <vector>
 
 #include "core/point_sets.h"
 #include "mixture/seeding.h"
@@ -75,28 +76,40 @@ std::vector<Gaussian3> reduce_mixture(std::vector<Gaussian3> comps, int n, Reduc
     --remaining;
   };
   if (method == ReductionMethod::kRunnalls) {
-    struct Pair {
-      double cost;
-      unsigned i, j, vi, vj;
-      bool operator>(const Pair& o) const {
-        return cost > o.cost || (cost == o.cost && (i > o.i || (i == o.i && j > o.j)));
+    // Each row i caches its cheapest partner j > i (ties: the smallest j); the global
+    // choice is the cheapest row (ties: the smallest i), i.e. the least (cost, i, j). After
+    // merging j into i, row i and every row whose partner was i or j are recomputed, and
+    // the other rows only compare their new cost to i. O(s^2) cost evaluations overall.
+    constexpr unsigned kNone = ~0u;
+    std::vector<double> row_cost(count, INFINITY);
+    std::vector<unsigned> row_partner(count, kNone);
+    auto recompute_row = [&](size_t i) {
+      row_cost[i] = INFINITY;
+      row_partner[i] = kNone;
+      for (size_t j = i + 1; j < count; ++j) {
+        if (!alive[j]) continue;
+        const double c = cost(i, j);
+        if (c < row_cost[i]) row_cost[i] = c, row_partner[i] = unsigned(j);
       }
     };
-    std::vector<Pair> heap;
-    heap.reserve(count * (count - 1) / 2);
-    for (size_t i = 0; i < count; ++i) {
-      for (size_t j = i + 1; j < count; ++j) heap.push_back({cost(i, j), unsigned(i), unsigned(j), 0, 0});
-    }
-    std::priority_queue<Pair, std::vector<Pair>, std::greater<Pair>> queue(std::greater<Pair>(), std::move(heap));
-    while (remaining > static_cast<size_t>(n) && !queue.empty()) {
-      const Pair p = queue.top();
-      queue.pop();
-      if (!alive[p.i] || !alive[p.j] || version[p.i] != p.vi || version[p.j] != p.vj) continue;
-      apply_merge(p.i, p.j);
+    for (size_t i = 0; i < count; ++i) recompute_row(i);
+    while (remaining > static_cast<size_t>(n)) {
+      size_t i = count;
       for (size_t k = 0; k < count; ++k) {
-        if (!alive[k] || k == p.i) continue;
-        const unsigned a = unsigned(std::min<size_t>(k, p.i)), b = unsigned(std::max<size_t>(k, p.i));
-        queue.push({cost(a, b), a, b, version[a], version[b]});
+        if (alive[k] && row_partner[k] != kNone && (i == count || row_cost[k] < row_cost[i])) i = k;
+      }
+      if (i == count) break;
+      const size_t j = row_partner[i];
+      apply_merge(i, j);
+      recompute_row(i);
+      for (size_t k = 0; k < j; ++k) {
+        if (!alive[k] || k == i) continue;
+        if (row_partner[k] == i || row_partner[k] == j) {
+          recompute_row(k);
+        } else if (k < i) {
+          const double c = cost(k, i);
+          if (c < row_cost[k] || (c == row_cost[k] && i < row_partner[k])) row_cost[k] = c, row_partner[k] = unsigned(i);
+        }
       }
     }
   } else {

@@ -3,8 +3,9 @@
 // preserving, the merged mean re-projected onto the sphere) until n remain.
 //   Runnalls  global greedy: always the pair of least cost
 //             B(i,j) = 1/2 (w_ij log|S_ij| - w_i log|S_i| - w_j log|S_j|) (Runnalls 2007).
-//             Pair costs are cached in a min-heap with lazy invalidation: O(s^2 log s)
-//             instead of the naive O(s^3).
+//             Pair costs are cached as each component's cheapest partner; a merge
+//             recomputes only the rows it touched: O(s^2) cost evaluations instead of the
+//             naive O(s^3) (same merges as a global search, ties by index).
 //   West      the component of least w_i / trace(S_i) (a priority queue) is merged with its
 //             cheapest partner under the same cost (the survey found this pairing with the KL
 //             cost as good and faster): O(s^2). Down to kWestEndgame n components only; the

@@ -91,6 +91,37 @@ TEST_CASE("kernels are finite and non-negative at extreme sharpness, the horizon
   CHECK(eval_g(KernelType::kAbelPoisson, 0.0, 0.0, 1.0, 0.0, shape_from_u(KernelType::kAbelPoisson, 30.0, 0.0)) == Approx(1.0));
 }
 
+TEST_CASE("the sparse E-step bound is at or above every kernel's log density", "[mixture]") {
+  // log_d_bound(z) must not be below log D - offset anywhere on the circle of cosine z (EM
+  // skips lobes by it), and should be close to it where the density is negligible.
+  for (KernelType k : all_kernels()) {
+    for (double u1 : {min_u(k), 0.5, 3.0, 8.0, 20.0}) {
+      for (double du : {0.0, 2.0}) {
+        const double u2 = is_anisotropic(k) ? (k == KernelType::kKent ? du - 1 : u1 + du) : 0.0;
+        const auto sh = shape_from_u(k, u1, u2);
+        for (int iz = 0; iz <= 400; ++iz) {
+          const double z = std::cos(kPi * iz / 400.0);
+          const double s2 = std::max(0.0, 1 - z * z), s = std::sqrt(s2);
+          const double bound = log_d_bound(k, z, sh);
+          double largest = -INFINITY;
+          for (int j = 0; j < 64; ++j) {
+            const double phi = kTwoPi * j / 64.0;
+            const double ld = log_d_with_offset(k, Local{s * std::cos(phi), s * std::sin(phi), z, s2}, sh, 0.0);
+            largest = std::max(largest, ld);
+          }
+          INFO(to_string(k) << " u1=" << u1 << " u2=" << u2 << " z=" << z);
+          if (largest > -INFINITY) CHECK(bound >= largest - 1e-9 * (1 + std::abs(largest)));
+          if (is_clamped(k) && !(z > 0)) CHECK(bound == -INFINITY);
+        }
+      }
+    }
+  }
+  // Cos exponent 100 at 60 degrees: exact 100 log(1/2) = -69.3, bound 100 (1/2 - 1) = -50,
+  // below the skip threshold (40) of a lobe whose peak density is not far above.
+  const auto sh = shape_from_u(KernelType::kCos, std::log(100.0), 0.0);
+  CHECK(log_d_bound(KernelType::kCos, 0.5, sh) == Approx(-50.0));
+}
+
 TEST_CASE("Kent normalizer agrees with the survey's Bessel series where the series converges", "[mixture]") {
   // c = 2 pi sum_j Gamma(j + 1/2) / Gamma(j + 1) beta^2j (kappa / 2)^(-2j - 1/2) I_(2j+1/2)(kappa)
   for (auto [kappa, beta] : {std::pair{2.0, 0.5}, std::pair{8.0, 3.0}, std::pair{20.0, 9.0}}) {
