@@ -216,7 +216,7 @@ int run_encode(const EncodeCommandOptions& o) {
   const auto precision = format::precision_from_string(o.precision);
   auto read = o.image.read_options();
   if (!domain) { spdlog::error("--domain {}: expected sphere or hemi", o.domain); return kExitUsage; }
-  if (!precision) { spdlog::error("--precision {}: expected f32 or f16", o.precision); return kExitUsage; }
+  if (!precision) { spdlog::error("--precision {}: expected f32, f16 or q", o.precision); return kExitUsage; }
   if (!read.ok()) { spdlog::error("{}", read.status().message()); return kExitUsage; }
   if (o.selecting() && o.max_bytes && o.budget && o.max_bytes != o.budget) {
     spdlog::error("-b {} and --max-bytes {}: give one ceiling", o.budget, o.max_bytes);
@@ -318,7 +318,7 @@ Command add_encode_command(CLI::App& app, const GlobalOptions&) {
   sub->add_option("-o,--output", o->output, "output blob (one input)");
   sub->add_option("-O,--output-dir", o->output_dir, "output folder: <input stem>.sphc per input");
   sub->add_option("--domain", o->domain, "sphere|hemi (hemi: z >= 0)")->capture_default_str();
-  sub->add_option("--precision", o->precision, "storage of floating-point parameters: f32|f16")->capture_default_str();
+  sub->add_option("--precision", o->precision, "storage of parameters: f32, f16, or q (quantized and range coded, format version 2; families that have it)")->capture_default_str();
   sub->add_flag("--json", o->json, "one JSON object per input on stdout (JSON Lines)");
   sub->add_option("-j,--jobs", o->jobs, "inputs encoded in parallel")->capture_default_str()->check(CLI::Range(1, 256));
   sub->add_option("--threads", o->threads, "threads per fit (default: cores / jobs)")->check(CLI::Range(0, 256));

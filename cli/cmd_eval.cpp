@@ -95,7 +95,7 @@ int run_eval(const EvalCommandOptions& o) {
   auto read = o.image.read_options();
   auto budgets = parse_budgets(o.budget_lists);
   if (!domain) { spdlog::error("--domain {}: expected sphere or hemi", o.domain); return kExitUsage; }
-  if (!precision) { spdlog::error("--precision {}: expected f32 or f16", o.precision); return kExitUsage; }
+  if (!precision) { spdlog::error("--precision {}: expected f32, f16 or q", o.precision); return kExitUsage; }
   if (!read.ok()) { spdlog::error("{}", read.status().message()); return kExitUsage; }
   if (!budgets.ok()) { spdlog::error("{}", budgets.status().message()); return kExitUsage; }
   if (o.tolerance < 0) { spdlog::error("--tolerance {}: must be >= 0", o.tolerance); return kExitUsage; }
@@ -250,7 +250,7 @@ Command add_eval_command(CLI::App& app, const GlobalOptions&) {
       ->expected(1)
       ->multi_option_policy(CLI::MultiOptionPolicy::TakeAll);
   sub->add_option("--domain", o->domain, "sphere|hemi (hemi: z >= 0)")->capture_default_str();
-  sub->add_option("--precision", o->precision, "storage of floating-point parameters: f32|f16")->capture_default_str();
+  sub->add_option("--precision", o->precision, "storage of parameters: f32, f16, or q (quantized and range coded, format version 2; families that have it)")->capture_default_str();
   sub->add_option("--merge", o->merge, "add the rows of an earlier --json report (repeatable)")
       ->expected(1)
       ->multi_option_policy(CLI::MultiOptionPolicy::TakeAll);

@@ -95,7 +95,11 @@ Result<Blob> read_blob(std::span<const uint8_t> bytes) {
   const unsigned domain = packed & 0x3u;
   const unsigned precision = (packed >> 2) & 0x3u;
   if (domain > 1) return Status::Corrupt("unknown domain " + std::to_string(domain));
-  if (precision > 1) return Status::Corrupt("unknown storage precision " + std::to_string(precision));
+  if (precision > 2) return Status::Corrupt("unknown storage precision " + std::to_string(precision));
+  if (precision == 2 && h.format_version < 2) {
+    return Status::Corrupt("storage precision 2 (quantized) needs format version 2, the blob says " +
+                           std::to_string(h.format_version));
+  }
   h.domain = static_cast<Domain>(domain);
   h.precision = static_cast<Precision>(precision);
   h.channels = static_cast<int>((packed >> 4) & 0x3u) + 1;

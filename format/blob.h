@@ -12,11 +12,12 @@
 namespace sphc::format {
 
 inline constexpr uint8_t kMagic[4] = {'S', 'P', 'H', 'C'};
-inline constexpr uint8_t kFormatVersion = 1;
+// The newest version this build reads and writes (format_version_for picks per blob).
+inline constexpr uint8_t kFormatVersion = 2;
 inline constexpr int kMaxChannels = 4;
 
 struct BlobHeader {
-  uint8_t format_version = kFormatVersion;
+  uint8_t format_version = 1;  // encoders write format_version_for(precision)
   ModelKind kind = ModelKind::kCube;
   uint8_t model_version = 1;
   Domain domain = Domain::kSphere;

@@ -22,8 +22,8 @@ void ByteWriter::f32(float v) {
 }
 void ByteWriter::f16(float v) { u16(float_to_half(v)); }
 void ByteWriter::value(float v, Precision precision) {
-  if (precision == Precision::kF16) f16(std::clamp(v, -65504.0f, 65504.0f));
-  else f32(v);
+  if (precision == Precision::kF32) f32(v);
+  else f16(std::clamp(v, -65504.0f, 65504.0f));
 }
 
 float stored_value(float v, Precision precision) {
@@ -77,7 +77,7 @@ float ByteReader::f32() {
   return f;
 }
 float ByteReader::f16() { return half_to_float(u16()); }
-float ByteReader::value(Precision precision) { return precision == Precision::kF16 ? f16() : f32(); }
+float ByteReader::value(Precision precision) { return precision == Precision::kF32 ? f32() : f16(); }
 uint64_t ByteReader::varint() {
   uint64_t v = 0;
   for (int shift = 0; shift < 64; shift += 7) {

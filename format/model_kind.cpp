@@ -51,11 +51,14 @@ bool is_known_model_kind(uint8_t value) {
   return false;
 }
 
-std::string_view to_string(Precision p) { return p == Precision::kF32 ? "f32" : "f16"; }
+std::string_view to_string(Precision p) {
+  return p == Precision::kF32 ? "f32" : p == Precision::kF16 ? "f16" : "q";
+}
 
 std::optional<Precision> precision_from_string(std::string_view s) {
   if (s == "f32") return Precision::kF32;
   if (s == "f16") return Precision::kF16;
+  if (s == "q") return Precision::kQuantized;
   return std::nullopt;
 }
 

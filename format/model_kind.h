@@ -36,10 +36,15 @@ std::optional<ModelKind> model_kind_from_string(std::string_view name);
 // True for values this build knows; a blob with another value is refused by name.
 bool is_known_model_kind(uint8_t value);
 
-// How the model stores its floating-point parameters.
-enum class Precision : uint8_t { kF32 = 0, kF16 = 1 };
+// How the model stores its floating-point parameters. kQuantized ("q", format version 2):
+// the family quantizes its parameters and range-codes the integers (each family's section of
+// SPEC.md); the few scalars it stores outside that stream are f16, as with kF16.
+enum class Precision : uint8_t { kF32 = 0, kF16 = 1, kQuantized = 2 };
 std::string_view to_string(Precision p);
 std::optional<Precision> precision_from_string(std::string_view s);
 inline size_t bytes_per_value(Precision p) { return p == Precision::kF32 ? 4 : 2; }
+// The oldest format version that can hold a blob of this precision (written by encoders, so
+// blobs that need nothing new stay readable by older decoders).
+inline uint8_t format_version_for(Precision p) { return p == Precision::kQuantized ? 2 : 1; }
 
 }  // namespace sphc::format

@@ -21,7 +21,7 @@ void RangeEncoder::shift_low() {
 }
 
 void RangeEncoder::encode_bit(uint16_t& probability, int bit) {
-  const uint32_t bound = (range_ >> 11) * probability;
+  const uint32_t bound = (range_ >> kProbabilityBits) * probability;
   if (bit == 0) {
     range_ = bound;
     probability = static_cast<uint16_t>(probability + ((kProbabilityOne - probability) >> kAdaptShift));
@@ -66,7 +66,7 @@ uint8_t RangeDecoder::next_byte() {
 }
 
 int RangeDecoder::decode_bit(uint16_t& probability) {
-  const uint32_t bound = (range_ >> 11) * probability;
+  const uint32_t bound = (range_ >> kProbabilityBits) * probability;
   int bit;
   if (code_ < bound) {
     range_ = bound;

@@ -1,5 +1,6 @@
-// An adaptive binary range coder (the LZMA design: 11-bit probabilities, shift-5 adaptation,
-// carry propagation through a cache byte) and an adaptive integer code on top of it, for
+// An adaptive binary range coder (the LZMA design with 15-bit probabilities: shift-5 adaptation,
+// carry propagation through a cache byte; 15 rather than LZMA's 11 bits so that a near-certain
+// bit, e.g. an all-zero wavelet subband, costs about 0.0014 bits instead of 0.02) and an adaptive integer code on top of it, for
 // quantized payloads. Deterministic integer arithmetic only: the same symbols give the same
 // bytes on every platform.
 //
@@ -49,7 +50,8 @@ class RangeDecoder {
   uint32_t range_ = 0xFFFFFFFFu, code_ = 0;
 };
 
-inline constexpr uint16_t kProbabilityOne = 1u << 11;
+inline constexpr int kProbabilityBits = 15;
+inline constexpr uint16_t kProbabilityOne = 1u << kProbabilityBits;
 inline constexpr uint16_t kProbabilityHalf = kProbabilityOne / 2;
 
 // Adaptive contexts of the integer code; magnitudes up to 2^31.

@@ -13,6 +13,7 @@ std::vector<uint8_t> encode_blob(const Model& model) {
   blob.header.domain = model.context().domain;
   blob.header.channels = model.channels();
   blob.header.precision = model.context().precision;
+  blob.header.format_version = format::format_version_for(blob.header.precision);
   format::ByteWriter config, payload;
   model.write_config(config);
   model.write_payload(payload);
@@ -33,6 +34,9 @@ Result<DecodedBlob> decode_blob(std::span<const uint8_t> bytes) {
   if (std::find(family->domains.begin(), family->domains.end(), h.domain) == family->domains.end()) {
     return Status::Corrupt(family->name + " blob on the " + std::string(to_string(h.domain)) +
                            " domain, which the model does not support");
+  }
+  if (h.precision == format::Precision::kQuantized && !family->quantized) {
+    return Status::Corrupt(family->name + " blob with quantized storage, which the model does not have");
   }
   ModelContext context;
   context.domain = h.domain;

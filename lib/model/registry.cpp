@@ -46,6 +46,9 @@ Result<std::unique_ptr<Model>> Registry::create(const std::string& spec, const M
     return Status::Unsupported("model " + family->name + " does not support the " +
                                std::string(to_string(context.domain)) + " domain");
   }
+  if (context.precision == Precision::kQuantized && !family->quantized) {
+    return Status::Unsupported("model " + family->name + " has no quantized form (--precision q); use f32 or f16");
+  }
   auto model = family->create(params, context);
   SPHC_RETURN_IF_ERROR(params.finish());
   if (!model.ok()) return model.status();

@@ -30,6 +30,8 @@ struct ModelFamily {
   std::string section;     // survey section, e.g. "3.2"
   std::vector<ParamInfo> params;
   std::vector<Domain> domains;
+  // True when the family has a quantized, entropy-coded payload (Precision::kQuantized).
+  bool quantized = false;
   // Builds an unfitted model: reads its keys from params, chooses its size from
   // context.budget (the largest that fits) or from explicit keys (error if over budget).
   // The caller calls params.finish() afterwards to reject unknown keys.

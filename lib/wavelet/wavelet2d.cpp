@@ -12,30 +12,52 @@
 // in the reconstruction's interpolation; the transform itself uses symmetric extension per
 // chart, so truncated cdf53/cdf97 coefficients do not see across chart borders.
 //
-// Payload: varint K; K varints, the first the index (chart * n^2 + iy * n + ix) of the first
-// kept coefficient, then index - previous - 1; then K x channels values (f32 or f16).
+// Payload (f32, f16): varint K; K varints, the first the index (chart * n^2 + iy * n + ix) of
+// the first kept coefficient, then index - previous - 1; then K x channels values.
+// Payload (q, quantized): every coefficient is quantized with one step per subband, step /
+// sqrt(synthesis energy of the subband), so that each subband adds the same squared error per
+// unit of step (the equal-slope condition of transform coding; the transform is close to
+// orthogonal); RGB is first turned into the orthonormal opponent space of core/colour.h. The
+// payload is the u16 step code (format/quantizer.h) and the range-coded planes of
+// wavelet/subband_coder.h. The encoder picks the finest step whose blob fits the budget, so
+// the blob always keeps the input's full resolution and the budget decides only the precision.
 #include <algorithm>
 #include <bit>
 #include <cmath>
 #include <numeric>
 
+#include "core/colour.h"
 #include "format/blob.h"
+#include "format/quantizer.h"
 #include "grid/grid_families.h"
 #include "grid/grid_model.h"
 #include "wavelet/coefficient_tree.h"
 #include "wavelet/lifting.h"
+#include "wavelet/subband_coder.h"
 #include "wavelet/wavelet_families.h"
 
 namespace sphc {
 namespace {
 
-enum class ChartMap : uint8_t { kOcta = 0, kCube = 1, kHealpix = 2 };
-const std::vector<std::string> kMapNames = {"octa", "cube", "healpix"};
+// polar: the 2n x n polar grid as two n x n charts (phi halves); its texel centres are the
+// pixel centres of a 2n x n equirect input, so on such an input the transform sees the pixels
+// themselves, without resampling (what an image codec sees). Its two pole values are not
+// stored: each is the mean of its nearest texel row.
+enum class ChartMap : uint8_t { kOcta = 0, kCube = 1, kHealpix = 2, kPolar = 3 };
+const std::vector<std::string> kMapNames = {"octa", "cube", "healpix", "polar"};
 const std::vector<std::string> kBasisNames = {"haar", "cdf53", "cdf97"};
 // Decoding allocates the dense texel grid: at most this many texels, whatever the blob says.
 constexpr size_t kMaxTexels = size_t{1} << 20;
 
-int chart_count(ChartMap map) { return map == ChartMap::kOcta ? 1 : map == ChartMap::kCube ? 6 : 12; }
+int chart_count(ChartMap map) {
+  switch (map) {
+    case ChartMap::kOcta: return 1;
+    case ChartMap::kCube: return 6;
+    case ChartMap::kHealpix: return 12;
+    case ChartMap::kPolar: return 2;
+  }
+  return 1;
+}
 
 class Wavelet2dModel final : public Model {
  public:
@@ -43,6 +65,8 @@ class Wavelet2dModel final : public Model {
       : Model(context), map_(map), basis_(basis), size_(size) {}
 
   ModelKind kind() const override { return ModelKind::kWavelet2d; }
+  // Version 2 added the polar map; other maps still write version 1 for older decoders.
+  uint8_t model_version() const override { return map_ == ChartMap::kPolar ? 2 : 1; }
   std::string spec() const override {
     return "wavelet2d:map=" + kMapNames[static_cast<int>(map_)] + ",basis=" + std::string(to_string(basis_)) +
            (size_ == 0 ? "" : ",size=" + std::to_string(size_));
@@ -52,7 +76,14 @@ class Wavelet2dModel final : public Model {
     w.u8(static_cast<uint8_t>(basis_));
     w.varint(static_cast<uint64_t>(size_));
   }
-  void write_payload(format::ByteWriter& w) const override { write_coefficients(w, index_, values_); }
+  void write_payload(format::ByteWriter& w) const override {
+    if (quantized()) {
+      w.u16(step_code_);
+      w.append(coded_);
+    } else {
+      write_coefficients(w, index_, values_);
+    }
+  }
   Status read_payload(format::ByteReader& r) override;
   Status fit(const Target& target, const FitOptions& options, FitSummary* summary) override;
   void eval(const Vec3& d, float* out) const override {
@@ -63,9 +94,15 @@ class Wavelet2dModel final : public Model {
     grid_->eval(d, out);
   }
   nlohmann::json describe() const override {
-    return {{"map", kMapNames[static_cast<int>(map_)]}, {"basis", to_string(basis_)}, {"size", size_},
-            {"kept_coefficients", index_.size()},
-            {"total_coefficients", static_cast<size_t>(chart_count(map_)) * size_ * size_}};
+    nlohmann::json j{{"map", kMapNames[static_cast<int>(map_)]}, {"basis", to_string(basis_)}, {"size", size_},
+                     {"total_coefficients", static_cast<size_t>(chart_count(map_)) * size_ * size_}};
+    if (quantized()) {
+      j["step"] = format::step_from_code(step_code_);
+      j["nonzero_coefficients"] = std::count_if(quantized_.begin(), quantized_.end(), [](int32_t q) { return q != 0; });
+    } else {
+      j["kept_coefficients"] = index_.size();
+    }
+    return j;
   }
 
  private:
@@ -74,19 +111,39 @@ class Wavelet2dModel final : public Model {
   // The grid model's support index of chart texel (chart, ix, iy).
   size_t support_index(int chart, int ix, int iy) const {
     if (map_ == ChartMap::kHealpix) return healpix_xyf_to_ring(size_, ix, iy, chart);
+    if (map_ == ChartMap::kPolar) return (static_cast<size_t>(iy) * 2 + chart) * size_ + ix;
     return (static_cast<size_t>(chart) * size_ + iy) * size_ + ix;
   }
   Result<std::unique_ptr<Model>> make_grid() const;
   void write_coefficients(format::ByteWriter& w, const std::vector<uint32_t>& index, const std::vector<float>& values) const;
   size_t coefficient_bytes(const std::vector<uint32_t>& sorted_index) const;
+  bool quantized() const { return context().precision == Precision::kQuantized; }
   // Inverse transform of the kept coefficients into grid_'s texels.
   void reconstruct();
+  // Inverse transform of dense planes (chart-major, channel, n x n Mallat layout; opponent
+  // colours when `opponent`) into grid_'s texels.
+  void synthesize(std::vector<double> planes, bool opponent);
+
+  // Quantized storage.
+  int planes() const { return chart_count(map_) * channels(); }
+  bool opponent() const { return channels() == 3; }
+  std::vector<uint8_t> plane_classes() const;
+  // Per coefficient position in a chart: the step multiplier 1 / sqrt(subband energy),
+  // computed once per size (the energies cost an inverse transform per subband).
+  const std::vector<double>& step_scales() const;
+  void quantize(const std::vector<double>& planes, uint16_t code, std::vector<int32_t>& out) const;
+  std::vector<double> dequantize() const;
+  Status fit_quantized(const std::vector<double>& coefficients, FitSummary* summary);
 
   ChartMap map_;
   WaveletBasis basis_;
   int size_;                     // n, a power of two; 0 until fit resolves it
   std::vector<uint32_t> index_;  // kept coefficients, increasing
   std::vector<float> values_;    // channels per kept coefficient (as stored: f16-rounded if f16)
+  uint16_t step_code_ = 0;           // quantized: the base step
+  std::vector<int32_t> quantized_;   // quantized: planes() x n^2, the decoder's view
+  std::vector<uint8_t> coded_;       // quantized: range-coded quantized_
+  mutable std::vector<double> step_scales_;
   std::unique_ptr<Model> grid_;
 };
 
@@ -97,6 +154,7 @@ Result<std::unique_ptr<Model>> Wavelet2dModel::make_grid() const {
   const std::string n = std::to_string(size_);
   const std::string spec = map_ == ChartMap::kOcta   ? "octa:size=" + n + ",fit=area"
                            : map_ == ChartMap::kCube ? "cube:size=" + n + ",fit=area"
+                           : map_ == ChartMap::kPolar ? "polar:size=" + n + ",fit=area"
                                                      : "healpix:nside=" + n + ",fit=area";
   auto grid = Registry::instance().create(spec, inner);
   if (!grid.ok()) return grid.status();
@@ -118,28 +176,163 @@ size_t Wavelet2dModel::coefficient_bytes(const std::vector<uint32_t>& index) con
 }
 
 void Wavelet2dModel::reconstruct() {
+  const int c = channels();
+  const size_t per_chart = static_cast<size_t>(size_) * size_;
+  std::vector<double> planes(coefficient_count() * c, 0.0);
+  for (size_t k = 0; k < index_.size(); ++k) {
+    const size_t chart = index_[k] / per_chart, t = index_[k] % per_chart;
+    for (int ch = 0; ch < c; ++ch) planes[(chart * c + ch) * per_chart + t] = values_[k * c + ch];
+  }
+  synthesize(std::move(planes), false);
+}
+
+void Wavelet2dModel::synthesize(std::vector<double> planes, bool opponent) {
   const int n = size_, c = channels();
-  auto& texels = dynamic_cast<GridModel&>(*grid_).values();
-  texels.assign(coefficient_count() * c, 0.0f);
   const size_t per_chart = static_cast<size_t>(n) * n;
-  std::vector<double> plane(per_chart);
-  size_t cursor = 0;  // first kept coefficient of the current chart
+  auto& grid = dynamic_cast<GridModel&>(*grid_);
+  auto& texels = grid.values();
+  texels.assign(grid.support_count() * c, 0.0f);
   for (int chart = 0; chart < chart_count(map_); ++chart) {
-    const size_t begin = chart * per_chart, end = begin + per_chart;
-    size_t stop = cursor;
-    while (stop < index_.size() && index_[stop] < end) ++stop;
-    for (int ch = 0; ch < c; ++ch) {
-      std::fill(plane.begin(), plane.end(), 0.0);
-      for (size_t k = cursor; k < stop; ++k) plane[index_[k] - begin] = values_[k * c + ch];
-      inverse_2d(basis_, plane.data(), n, levels());
-      for (int iy = 0; iy < n; ++iy) {
-        for (int ix = 0; ix < n; ++ix) {
-          texels[support_index(chart, ix, iy) * c + ch] = static_cast<float>(plane[static_cast<size_t>(iy) * n + ix]);
+    double* first = planes.data() + static_cast<size_t>(chart) * c * per_chart;
+    for (int ch = 0; ch < c; ++ch) inverse_2d(basis_, first + ch * per_chart, n, levels());
+    for (int iy = 0; iy < n; ++iy) {
+      for (int ix = 0; ix < n; ++ix) {
+        const size_t t = static_cast<size_t>(iy) * n + ix;
+        float* out = &texels[support_index(chart, ix, iy) * c];
+        if (opponent) {
+          double rgb[3];
+          opponent_to_rgb(first[t], first[per_chart + t], first[2 * per_chart + t], rgb);
+          for (int ch = 0; ch < 3; ++ch) out[ch] = static_cast<float>(rgb[ch]);
+        } else {
+          for (int ch = 0; ch < c; ++ch) out[ch] = static_cast<float>(first[ch * per_chart + t]);
         }
       }
     }
-    cursor = stop;
   }
+  if (map_ == ChartMap::kPolar) {
+    // North pole after the 2n x n texels, then south: the mean of the first and last rows.
+    const size_t columns = 2 * static_cast<size_t>(n), rows = static_cast<size_t>(n);
+    for (int ch = 0; ch < c; ++ch) {
+      double north = 0, south = 0;
+      for (size_t x = 0; x < columns; ++x) {
+        north += texels[x * c + ch];
+        south += texels[((rows - 1) * columns + x) * c + ch];
+      }
+      texels[(rows * columns) * c + ch] = static_cast<float>(north / columns);
+      texels[(rows * columns + 1) * c + ch] = static_cast<float>(south / columns);
+    }
+  }
+}
+
+std::vector<uint8_t> Wavelet2dModel::plane_classes() const {
+  std::vector<uint8_t> classes(static_cast<size_t>(planes()), 0);
+  if (opponent()) {
+    for (size_t p = 0; p < classes.size(); ++p) classes[p] = p % 3 == 0 ? 0 : 1;
+  }
+  return classes;
+}
+
+const std::vector<double>& Wavelet2dModel::step_scales() const {
+  const int n = size_;
+  if (step_scales_.size() == static_cast<size_t>(n) * n) return step_scales_;
+  const std::vector<double> weight = subband_energy_weights(basis_, n, levels());
+  std::vector<double> scale(static_cast<size_t>(n) * n);
+  for (int j = 0; j < n; ++j) {
+    for (int i = 0; i < n; ++i) scale[static_cast<size_t>(j) * n + i] = 1.0 / std::sqrt(weight[subband_of(n, levels(), i, j)]);
+  }
+  step_scales_ = std::move(scale);
+  return step_scales_;
+}
+
+void Wavelet2dModel::quantize(const std::vector<double>& planes, uint16_t code, std::vector<int32_t>& out) const {
+  const double step = format::step_from_code(code);
+  const std::vector<double>& scale = step_scales();
+  out.resize(planes.size());
+  for (size_t i = 0; i < planes.size(); ++i) out[i] = format::quantize(planes[i], step * scale[i % scale.size()]);
+}
+
+std::vector<double> Wavelet2dModel::dequantize() const {
+  const double step = format::step_from_code(step_code_);
+  const std::vector<double>& scale = step_scales();
+  std::vector<double> planes(quantized_.size());
+  for (size_t i = 0; i < planes.size(); ++i) planes[i] = quantized_[i] * (step * scale[i % scale.size()]);
+  return planes;
+}
+
+Status Wavelet2dModel::fit_quantized(const std::vector<double>& coefficients, FitSummary* summary) {
+  const int c = channels();
+  const size_t per_chart = static_cast<size_t>(size_) * size_;
+  // Coefficient-major interleaved channels -> planes (chart, channel), opponent colours.
+  std::vector<double> dense(coefficient_count() * c);
+  const std::vector<double>& scale = step_scales();
+  double largest = 0;  // of |coefficient| / step scale: what the base step is compared with
+  for (size_t i = 0; i < coefficient_count(); ++i) {
+    const size_t chart = i / per_chart, t = i % per_chart;
+    double v[4];
+    if (opponent()) rgb_to_opponent(coefficients[i * 3], coefficients[i * 3 + 1], coefficients[i * 3 + 2], v);
+    else for (int ch = 0; ch < c; ++ch) v[ch] = coefficients[i * c + ch];
+    for (int ch = 0; ch < c; ++ch) {
+      dense[(chart * c + ch) * per_chart + t] = v[ch];
+      largest = std::max(largest, std::fabs(v[ch]) / scale[t]);
+    }
+  }
+  const SubbandLayout layout{planes(), size_, levels()};
+  const std::vector<uint8_t> classes = plane_classes();
+  format::ByteWriter config;
+  write_config(config);
+  std::vector<int32_t> q;
+  auto coded_at = [&](uint16_t code) {
+    quantize(dense, code, q);
+    return encode_subbands(layout, q, classes);
+  };
+  auto fits = [&](const std::vector<uint8_t>& coded) {
+    return format::blob_size(config.size(), 2 + coded.size()) <= context().budget;
+  };
+  // Codes between the finest step that quantizes without clamping (|q| < 2^23) and the
+  // coarsest that keeps the largest coefficient; start at the coarse end and refine.
+  largest = std::max(largest, 1e-30);
+  const uint16_t finest = static_cast<uint16_t>(std::min(65535, format::code_at_most(largest / (1 << 23)) + 1));
+  uint16_t code = std::max(finest, format::code_at_most(largest / (1 - format::kDeadZoneRounding)));
+  int probes = 0;
+  if (context().budget == 0) {
+    // No budget: about 12 bits below the largest coefficient, close to the float fit.
+    code = static_cast<uint16_t>(std::max(static_cast<int>(finest), static_cast<int>(code) - 12 * 256));
+    coded_ = coded_at(code);
+  } else {
+    coded_ = coded_at(code);
+    ++probes;
+    if (!fits(coded_)) return Status::Invalid(spec() + ": the budget of " + std::to_string(context().budget) +
+                                              " bytes does not hold even an empty quantized payload");
+    // Gallop down by octaves to bracket the budget, then bisect on the code.
+    uint16_t good = code;
+    int bad = -1;
+    while (good > finest) {
+      const uint16_t next = static_cast<uint16_t>(std::max(static_cast<int>(finest), static_cast<int>(good) - 256));
+      ++probes;
+      if (fits(coded_at(next))) good = next;
+      else { bad = next; break; }
+    }
+    while (bad >= 0 && good - bad > 1) {
+      const uint16_t mid = static_cast<uint16_t>(bad + (good - bad) / 2);
+      ++probes;
+      if (fits(coded_at(mid))) good = mid;
+      else bad = mid;
+    }
+    code = good;
+    coded_ = coded_at(code);
+  }
+  step_code_ = code;
+  quantize(dense, code, quantized_);
+  synthesize(dequantize(), opponent());
+  if (summary) {
+    summary->method = "grid area fit + " + std::string(to_string(basis_)) + " transform + quantization (range coded)";
+    summary->termination = "converged";
+    summary->iterations = probes;
+    const auto nonzero = std::count_if(quantized_.begin(), quantized_.end(), [](int32_t v) { return v != 0; });
+    summary->notes.push_back("step " + std::to_string(format::step_from_code(code)) + ", " + std::to_string(nonzero) +
+                             " of " + std::to_string(quantized_.size()) + " coefficients nonzero");
+  }
+  return Status::Ok();
 }
 
 Status Wavelet2dModel::fit(const Target& target, const FitOptions& options, FitSummary* summary) {
@@ -169,6 +362,7 @@ Status Wavelet2dModel::fit(const Target& target, const FitOptions& options, FitS
       for (size_t t = 0; t < per_chart; ++t) coefficients[(chart * per_chart + t) * c + ch] = plane[t];
     }
   }
+  if (quantized()) return fit_quantized(coefficients, summary);
   // Rank by the squared error a coefficient removes (its synthesis energy); ties by index.
   const std::vector<double> weight = subband_energy_weights(basis_, n, levels());
   std::vector<double> energy(total);
@@ -220,6 +414,22 @@ Status Wavelet2dModel::fit(const Target& target, const FitOptions& options, FitS
 }
 
 Status Wavelet2dModel::read_payload(format::ByteReader& r) {
+  if (quantized()) {
+    step_code_ = r.u16();
+    if (!r.ok()) return r.status();
+    const auto bytes = r.take(r.remaining());
+    coded_.assign(bytes.begin(), bytes.end());
+    quantized_ = decode_subbands(SubbandLayout{planes(), size_, levels()}, coded_, plane_classes(), format::kMaxQuantized);
+    auto grid = make_grid();
+    if (!grid.ok()) return Status::Corrupt("wavelet2d: " + grid.status().message());
+    grid_ = std::move(grid.value());
+    synthesize(dequantize(), opponent());
+    const auto& texels = dynamic_cast<GridModel&>(*grid_).values();
+    if (!std::all_of(texels.begin(), texels.end(), [](float v) { return std::isfinite(v); })) {
+      return Status::Corrupt("wavelet2d: the quantized coefficients reconstruct to values beyond float range");
+    }
+    return Status::Ok();
+  }
   const uint64_t count = r.varint();
   if (!r.ok()) return r.status();
   const size_t total = coefficient_count();
@@ -266,6 +476,7 @@ ModelFamily wavelet2d_family() {
               {"basis", "wavelet basis: Haar, LeGall 5/3 or CDF 9/7 (lifting, symmetric extension)", "cdf97", kBasisNames},
               {"size", "chart size n, a power of two (default: from the input's resolution)", "", {}}};
   f.domains = {Domain::kSphere};
+  f.quantized = true;
   f.create = [](ModelParams& params, const ModelContext& context) -> Result<std::unique_ptr<Model>> {
     const auto map = params.get_choice("map", kMapNames);
     const auto basis = params.get_choice("basis", kBasisNames);
@@ -290,7 +501,9 @@ ModelFamily wavelet2d_family() {
     const uint8_t map = config.u8(), basis = config.u8();
     const uint64_t size = config.varint();
     if (!config.ok()) return config.status();
-    if (map > 2) return Status::Corrupt("wavelet2d: map " + std::to_string(map) + " is not 0 (octa), 1 (cube) or 2 (healpix)");
+    if (map > 3) {
+      return Status::Corrupt("wavelet2d: map " + std::to_string(map) + " is not 0 (octa), 1 (cube), 2 (healpix) or 3 (polar)");
+    }
     if (basis > 2) return Status::Corrupt("wavelet2d: basis " + std::to_string(basis) + " is not 0, 1 or 2");
     if (size < 1 || size > 1024 || !std::has_single_bit(size) ||
         static_cast<size_t>(chart_count(static_cast<ChartMap>(map))) * size * size > kMaxTexels) {

@@ -151,14 +151,18 @@ TEST_CASE("blob reader: bad magic", "[format]") {
 }
 
 TEST_CASE("blob reader: unsupported format versions", "[format]") {
-  for (uint8_t version : {uint8_t{0}, uint8_t{2}, uint8_t{255}}) {
+  for (uint8_t version : {uint8_t{0}, uint8_t{3}, uint8_t{255}}) {
     auto bytes = write_blob(sample_blob());
     bytes[4] = version;
     auto r = read_blob(test::with_fixed_crc(bytes));
     REQUIRE_FALSE(r.ok());
     CHECK(r.status().message() ==
-          "unsupported format version " + std::to_string(version) + " (this build reads versions 1 to 1)");
+          "unsupported format version " + std::to_string(version) + " (this build reads versions 1 to 2)");
   }
+  // Version 2 frames read like version 1 ones (it adds the quantized precision only).
+  auto bytes = write_blob(sample_blob());
+  bytes[4] = 2;
+  CHECK(read_blob(test::with_fixed_crc(bytes)).ok());
 }
 
 TEST_CASE("blob reader: unknown model kind with a valid checksum", "[format]") {
@@ -205,7 +209,8 @@ TEST_CASE("blob reader: reserved bits, unknown domain and precision, model versi
   CHECK(with_packed(0x35 | 0x80).status().message() == "reserved header bits are set");
   CHECK(with_packed(0x36).status().message() == "unknown domain 2");
   CHECK(with_packed(0x37).status().message() == "unknown domain 3");
-  CHECK(with_packed(0x39).status().message() == "unknown storage precision 2");
+  // Precision 2 (quantized) exists from format version 2 on; the sample is version 1.
+  CHECK(with_packed(0x39).status().message() == "storage precision 2 (quantized) needs format version 2, the blob says 1");
   CHECK(with_packed(0x3D).status().message() == "unknown storage precision 3");
   CHECK(with_packed(0x05).ok());  // one channel
   auto bytes = good;
