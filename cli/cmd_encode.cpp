@@ -132,7 +132,7 @@ nlohmann::json row_json(const Row& row, const EncodeCommandOptions& o) {
   j["bytes"] = r.blob.size();
   j["payload_bytes"] = r.payload_bytes;
   j["domain"] = o.domain;
-  j["precision"] = o.precision;
+  j["precision"] = r.model ? std::string(format::to_string(r.model->context().precision)) : o.precision;
   if (!row.selection.is_null()) j["selection"] = row.selection;
   if (!o.no_metrics) {
     j["rmse"] = r.metrics.rmse;

@@ -41,18 +41,28 @@ struct Fit {
 // The search state of one candidate spec.
 class CandidateSearch {
  public:
-  CandidateSearch(const SphericalImage& image, const SelectionOptions& options, std::string spec)
-      : image_(image), options_(options), spec_(std::move(spec)) {}
+  CandidateSearch(const SphericalImage& image, const SelectionOptions& options, std::string candidate)
+      : image_(image), options_(options), spec_(std::move(candidate)), context_(options.context) {
+    const size_t at = spec_.rfind('@');
+    if (at != std::string::npos) {
+      if (auto p = format::precision_from_string(spec_.substr(at + 1))) {
+        context_.precision = *p;
+        model_spec_ = spec_.substr(0, at);
+        return;
+      }
+    }
+    model_spec_ = spec_;
+  }
 
   const std::string& spec() const { return spec_; }
   int fits() const { return fits_; }
 
   // The blob size of the configuration the candidate builds for `budget` (> 0), without a fit.
   Result<size_t> blob_size_at(size_t budget) const {
-    ModelContext context = options_.context;
+    ModelContext context = context_;
     context.budget = budget;
     context.channels = image_.channels();
-    auto model = Registry::instance().create(spec_, context);
+    auto model = Registry::instance().create(model_spec_, context);
     if (!model.ok()) return model.status();
     return model_blob_size(*model.value());
   }
@@ -73,8 +83,8 @@ class CandidateSearch {
 
   Result<Fit> fit_at(size_t budget) {
     EncodeOptions encode;
-    encode.spec = spec_;
-    encode.context = options_.context;
+    encode.spec = model_spec_;
+    encode.context = context_;
     encode.context.budget = budget;
     encode.fit = options_.fit;
     encode.measure = true;  // metrics of the decoded blob, what the user gets
@@ -99,7 +109,9 @@ class CandidateSearch {
  private:
   const SphericalImage& image_;
   const SelectionOptions& options_;
-  std::string spec_;
+  std::string spec_;        // as given, with its @precision suffix
+  std::string model_spec_;  // without it
+  ModelContext context_;    // the options' context with the candidate's precision
   int fits_ = 0;
 };
 
@@ -158,6 +170,13 @@ std::vector<std::string> default_candidates(Domain domain) {
   for (const ModelFamily& family : Registry::instance().families()) {
     if (std::find(family.domains.begin(), family.domains.end(), domain) == family.domains.end()) continue;
     out.push_back(family.name);
+    if (family.quantized) {
+      // Quantized forms win at equal bytes; a family with a map choice tries each map (the
+      // input's own geometry, e.g. polar for an equirect, avoids resampling altogether).
+      const auto map = std::find_if(family.params.begin(), family.params.end(), [](const ParamInfo& p) { return p.key == "map"; });
+      if (map == family.params.end()) out.push_back(family.name + "@q");
+      else for (const std::string& m : map->choices) out.push_back(family.name + ":map=" + m + "@q");
+    }
     for (const ParamInfo& p : family.params) {
       const bool has_lsq = std::find(p.choices.begin(), p.choices.end(), "lsq") != p.choices.end();
       if (p.key == "fit" && has_lsq && p.default_value != "lsq") out.push_back(family.name + ":fit=lsq");

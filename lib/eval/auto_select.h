@@ -52,7 +52,10 @@ struct SelectionOptions {
 };
 
 // One spec per registered family that supports the domain, with default parameters; grid
-// families with a fit=lsq choice also as NAME:fit=lsq (least squares often wins at equal size).
+// families with a fit=lsq choice also as NAME:fit=lsq (least squares often wins at equal size);
+// families with a quantized form also as NAME@q (per map where they have a map choice).
+// A candidate "SPEC@P" (P = f32, f16 or q) is encoded with storage precision P instead of the
+// options' precision.
 std::vector<std::string> default_candidates(Domain domain);
 
 enum class CandidateOutcome {
