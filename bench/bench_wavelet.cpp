@@ -1,6 +1,7 @@
 // Wavelet lookup cost per direction (survey Sec. 3.8: O(f + l)) and encode time.
 // Lookups use a synthetic HDR-like map so the benchmark runs without ../shared/data; the
-// encode benchmark uses a real map when present.
+// encode benchmark uses a real map when present. Encodes run on one thread, so CPU time is the
+// encode's whole cost; wall time includes what else runs on the machine.
 #include <benchmark/benchmark.h>
 
 #include <cmath>
@@ -48,7 +49,9 @@ void BM_Lookup(benchmark::State& state, const std::string& spec) {
     model->eval(dirs[i++ & 4095], out);
     benchmark::DoNotOptimize(out);
   }
-  state.counters["depth_levels"] = model->describe().value("levels", 0);
+  const auto info = model->describe();
+  state.counters["levels"] = info.value("levels", 0);
+  state.counters["nodes"] = info.value("nodes", 0);
 }
 
 void BM_Encode(benchmark::State& state, const std::string& spec) {
@@ -80,11 +83,23 @@ void BM_Encode(benchmark::State& state, const std::string& spec) {
 BENCHMARK_CAPTURE(BM_Lookup, haar, std::string("haar"))->Arg(4096)->Arg(16384);
 BENCHMARK_CAPTURE(BM_Lookup, linear_lift, std::string("wavelet-linear:lift=1"))->Arg(4096)->Arg(16384);
 BENCHMARK_CAPTURE(BM_Lookup, linear_nolift, std::string("wavelet-linear:lift=0"))->Arg(16384);
+// O(f + l): complete trees (a 1 MB budget keeps every node) of l = 1..5 levels.
+BENCHMARK_CAPTURE(BM_Lookup, haar_levels1, std::string("haar:levels=1"))->Arg(1 << 20);
+BENCHMARK_CAPTURE(BM_Lookup, haar_levels3, std::string("haar:levels=3"))->Arg(1 << 20);
+BENCHMARK_CAPTURE(BM_Lookup, haar_levels5, std::string("haar:levels=5"))->Arg(1 << 20);
+BENCHMARK_CAPTURE(BM_Lookup, linear_levels1, std::string("wavelet-linear:levels=1"))->Arg(1 << 20);
+BENCHMARK_CAPTURE(BM_Lookup, linear_levels3, std::string("wavelet-linear:levels=3"))->Arg(1 << 20);
+BENCHMARK_CAPTURE(BM_Lookup, linear_levels5, std::string("wavelet-linear:levels=5"))->Arg(1 << 20);
 BENCHMARK_CAPTURE(BM_Lookup, wavelet2d_cube_cdf97, std::string("wavelet2d:map=cube,basis=cdf97"))->Arg(16384);
+BENCHMARK_CAPTURE(BM_Lookup, wavelet2d_octa_cdf97, std::string("wavelet2d:map=octa,basis=cdf97"))->Arg(16384);
+BENCHMARK_CAPTURE(BM_Lookup, wavelet2d_healpix_cdf97, std::string("wavelet2d:map=healpix,basis=cdf97"))->Arg(16384);
 BENCHMARK_CAPTURE(BM_Lookup, cube, std::string("cube"))->Arg(16384);
 BENCHMARK_CAPTURE(BM_Encode, haar, std::string("haar"))->Arg(8192)->Unit(benchmark::kMillisecond)->Iterations(2);
 BENCHMARK_CAPTURE(BM_Encode, linear_lift, std::string("wavelet-linear:lift=1"))->Arg(8192)->Unit(benchmark::kMillisecond)->Iterations(2);
+BENCHMARK_CAPTURE(BM_Encode, linear_nolift, std::string("wavelet-linear:lift=0"))->Arg(8192)->Unit(benchmark::kMillisecond)->Iterations(2);
 BENCHMARK_CAPTURE(BM_Encode, wavelet2d_cube_cdf97, std::string("wavelet2d:map=cube,basis=cdf97"))->Arg(8192)->Unit(benchmark::kMillisecond)->Iterations(2);
+BENCHMARK_CAPTURE(BM_Encode, wavelet2d_octa_cdf97, std::string("wavelet2d:map=octa,basis=cdf97"))->Arg(8192)->Unit(benchmark::kMillisecond)->Iterations(2);
+BENCHMARK_CAPTURE(BM_Encode, wavelet2d_healpix_cdf97, std::string("wavelet2d:map=healpix,basis=cdf97"))->Arg(8192)->Unit(benchmark::kMillisecond)->Iterations(2);
 BENCHMARK_CAPTURE(BM_Encode, cube, std::string("cube"))->Arg(8192)->Unit(benchmark::kMillisecond)->Iterations(2);
 
 }  // namespace sphc
