@@ -33,15 +33,18 @@ if not os.path.isdir(DEFAULT_DATA):
     DEFAULT_DATA = "/work/shared/data"
 
 DEFAULT_BUDGETS = [64, 256, 1024, 4096, 16384]
-# Equirect widths tried (height = width / 2). Beyond 1024 no budget up to 16 KB pays off.
-DEFAULT_WIDTHS = [8, 12, 16, 24, 32, 48, 64, 96, 128, 192, 256, 384, 512, 768, 1024]
-QUICK_WIDTHS = [8, 16, 32, 64, 128, 256, 512, 1024]
+# Equirect widths of the coarse pass (height = width / 2), refined by 3/4 and 3/2 around each
+# budget's best unless --quick. Beyond 1024 no budget up to 16 KB pays off.
+DEFAULT_WIDTHS = [8, 16, 32, 64, 128, 256, 512, 1024]
+# sphc rows by default: fixed families. `auto` (-m auto --max-bytes B) is opt-in: it fits every
+# family at the budget, 163 s of CPU for one 512x256 map at 16 KB (mix alone 103 s), more than
+# the whole codec search; `mix` is left out for the same reason (srbf, the fixed-centre vMF
+# mixture, stands for the lobe models).
 DEFAULT_SPHC = [
-    "auto",
     "sh",
     "cube --precision f16",
     "wavelet2d:map=octa,basis=cdf97",
-    "mix:kernel=vmf",
+    "srbf:kernel=vmf",
 ]
 # Side information of an HDR map stored through a transfer curve: the transfer's id (1 byte)
 # and the scale m (the largest value of the stored image, float32). An LDR map is stored as is.
@@ -264,7 +267,10 @@ TRANSFERS = {
             lambda y: math.expm1(y * math.log1p(1 / LOG_KNEE)) * LOG_KNEE),
     "pq": (_pq, _pq_inv),
 }
-DEFAULT_TRANSFERS = ["gamma2", "gamma4", "log", "pq"]
+# HDR transfers searched by default, by the codec's input depth. A pilot on pmndrs-apartment
+# (docs/codecs.md): linear won at every budget for AVIF 12-bit and JPEG XL (then gamma2, gamma4,
+# log, pq); for WebP linear won at 256 B and gamma2 at 4 KB.
+DEFAULT_TRANSFERS = {16: ["linear"], 8: ["linear", "gamma2"]}
 
 
 def encode_codes(img, transfer, scale, bits):
@@ -300,7 +306,7 @@ class Codec:
 def _avif(depth, yuv):
     def enc(src, dst, q, channels):
         qz = 63 - q
-        return ["avifenc", "-j", "1", "-s", "4", "-d", str(depth), "-y", "400" if channels == 1 else yuv,
+        return ["avifenc", "-j", "1", "-s", "6", "-d", str(depth), "-y", "400" if channels == 1 else yuv,
                 "--ignore-icc", "--ignore-exif", "--ignore-xmp", "--min", str(qz), "--max", str(qz),
                 src, dst]
 
@@ -354,7 +360,8 @@ def _jpeg():
 
 CODECS = {c.name: c for c in [_avif(12, "444"), _avif(10, "444"), _avif(8, "444"), _avif(8, "420"),
                               _jxl(False), _jxl(True), _webp(), _jpeg()]}
-DEFAULT_CODECS = ["avif12", "avif10", "avif8", "avif8-420", "jxl", "jxl-float", "webp", "jpeg"]
+# avif10, avif8-420 and jxl-float are within 2 % of avif12, avif8 and jxl in the pilot (docs/codecs.md).
+DEFAULT_CODECS = ["avif12", "avif8", "jxl", "webp", "jpeg"]
 CODEC_LABEL = {"avif12": "AVIF 12-bit", "avif10": "AVIF 10-bit", "avif8": "AVIF 8-bit",
                "avif8-420": "AVIF 8-bit 4:2:0", "jxl": "JPEG XL", "jxl-float": "JPEG XL (float input)",
                "webp": "WebP", "jpeg": "JPEG"}
@@ -489,9 +496,10 @@ class CodecSearch:
     """The search of one codec on one map: for each transfer and width, the quality index whose
     file fits each budget by bisection (sizes cached), then the RMSE of the decoded file."""
 
-    def __init__(self, m, codec, transfers, widths, budgets, sphc, work):
+    def __init__(self, m, codec, transfers, widths, refine, budgets, sphc, work):
         # Budgets are searched independently; sizes and measurements are shared between them.
         self.m, self.codec, self.transfers, self.widths, self.budgets = m, codec, transfers, widths, budgets
+        self.refine = refine
         self.sphc, self.work = sphc, work
         self.rows = []
         self.side = HDR_SIDE_BYTES if m.hdr else 0
@@ -516,62 +524,85 @@ class CodecSearch:
         return path, scale
 
     def run(self):
-        c = self.codec
-        # Widths from the largest down: a budget's first fitting width is usually its best or
-        # next to it, and its search ends after two widths in a row that did worse than its best.
         for transfer in self.transfers:
-            best_rmse = {b: math.inf for b in self.budgets}
-            worse = {b: 0 for b in self.budgets}  # widths in a row that did worse than the best
+            self.tried = {}  # width -> (input path, scale, sizes by quality, measurements by quality)
+            best = {}  # budget -> best row so far
+            # Coarse pass, widths from the largest down: a budget's first fitting width is usually
+            # its best or next to it; its search ends after two widths in a row that did worse.
+            worse = {b: 0 for b in self.budgets}
             for width in sorted((w for w in self.widths if w <= self.m.width), reverse=True):
                 live = [b for b in self.budgets if worse[b] < 2]
                 if not live:
                     break
-                try:
-                    src, scale = self.stored_input(transfer, width)
-                except ToolError as e:
-                    say(f"  {self.m.name} {c.name} {transfer} w{width}: input failed: {e}")
-                    continue
-                sizes = {}
-
-                def size(q):
-                    if q not in sizes:
-                        dst = os.path.join(os.path.dirname(src), f"{c.name}-q{q}.bin")
-                        run(c.encode_cmd(src, dst, q, self.m.channels))
-                        sizes[q] = os.path.getsize(dst)
-                    return sizes[q]
-
-                measured = {}
-                for b in live:
-                    try:
-                        q = self.largest_fitting(size, b - self.side)
-                    except ToolError as e:
-                        say(f"  {self.m.name} {c.name} {transfer} w{width} {b} B: encode failed: {e}")
-                        q = None
-                    if q is None:
-                        continue  # even the lowest quality is over the budget
-                    if q not in measured:
-                        try:
-                            out = self.decoded(src, q, transfer, scale)
-                            measured[q] = {"decoded": out, **{"proxy_" + k: v for k, v in
-                                                             sphc_metrics(self.sphc, self.m.proxy, out).items()}}
-                        except (ToolError, ValueError, KeyError) as e:
-                            say(f"  {self.m.name} {c.name} {transfer} w{width} q{q}: decode/measure failed: {e}")
-                            measured[q] = None
-                    r = measured[q]
-                    if r is None:
-                        continue
-                    row = {"map": self.m.name, "dataset": self.m.dataset, "codec": c.name,
-                           "transfer": transfer or "none", "width": width, "height": max(1, width // 2),
-                           "setting": c.setting(q), "budget": b, "file_bytes": sizes[q],
-                           "side_bytes": self.side, "bytes": sizes[q] + self.side, **r}
-                    self.rows.append(row)
-                    if r["proxy_rmse"] < best_rmse[b]:
-                        best_rmse[b], worse[b] = r["proxy_rmse"], 0
+                for b, row in self.try_width(transfer, width, live).items():
+                    if b not in best or row["proxy_rmse"] < best[b]["proxy_rmse"]:
+                        best[b], worse[b] = row, 0
                     else:
                         worse[b] += 1
-            say(f"  {self.m.dataset}/{self.m.name} {c.name} {transfer or ''}: search rmse " + ", ".join(
-                f"{b} B {best_rmse[b]:.4g}" for b in self.budgets if best_rmse[b] < math.inf))
+            # Refinement: the widths 3/4 and 3/2 of each budget's best.
+            if self.refine:
+                for b in self.budgets:
+                    if b not in best:
+                        continue
+                    w0 = best[b]["width"]
+                    for width in (2 * round(w0 * 0.375), 2 * round(w0 * 0.75)):
+                        if width < 4 or width > self.m.width:
+                            continue
+                        row = self.try_width(transfer, width, [b]).get(b)
+                        if row and row["proxy_rmse"] < best[b]["proxy_rmse"]:
+                            best[b] = row
+            say(f"  {self.m.dataset}/{self.m.name} {self.codec.name} {transfer or ''}: search rmse " + ", ".join(
+                f"{b} B {best[b]['proxy_rmse']:.4g} ({best[b]['width']}w)" for b in self.budgets if b in best))
         return self.finish()
+
+    def try_width(self, transfer, width, budgets):
+        """For each budget, the file of largest quality that fits at this width, measured against
+        the proxy; returns {budget: row} for the budgets that fit."""
+        c = self.codec
+        if width not in self.tried:
+            try:
+                src, scale = self.stored_input(transfer, width)
+            except ToolError as e:
+                say(f"  {self.m.name} {c.name} {transfer} w{width}: input failed: {e}")
+                src, scale = None, None
+            self.tried[width] = (src, scale, {}, {})
+        src, scale, sizes, measured = self.tried[width]
+        if src is None:
+            return {}
+
+        def size(q):
+            if q not in sizes:
+                dst = os.path.join(os.path.dirname(src), f"{c.name}-q{q}.bin")
+                run(c.encode_cmd(src, dst, q, self.m.channels))
+                sizes[q] = os.path.getsize(dst)
+            return sizes[q]
+
+        rows = {}
+        for b in budgets:
+            try:
+                q = self.largest_fitting(size, b - self.side)
+            except ToolError as e:
+                say(f"  {self.m.name} {c.name} {transfer} w{width} {b} B: encode failed: {e}")
+                continue
+            if q is None:
+                continue  # even the lowest quality is over the budget
+            if q not in measured:
+                try:
+                    out = self.decoded(src, q, transfer, scale)
+                    measured[q] = {"decoded": out, **{"proxy_" + k: v for k, v in
+                                                     sphc_metrics(self.sphc, self.m.proxy, out).items()}}
+                except (ToolError, ValueError, KeyError) as e:
+                    say(f"  {self.m.name} {c.name} {transfer} w{width} q{q}: decode/measure failed: {e}")
+                    measured[q] = None
+            if measured[q] is None:
+                continue
+            row = {"map": self.m.name, "dataset": self.m.dataset, "codec": c.name,
+                   "transfer": transfer or "none", "width": width, "height": max(1, width // 2),
+                   "setting": c.setting(q), "budget": b, "file_bytes": sizes[q],
+                   "side_bytes": self.side, "bytes": sizes[q] + self.side, **measured[q]}
+            self.rows.append(row)
+            rows[b] = row
+        return rows
 
     def finish(self):
         """Measures each budget's best candidate (by the proxy) against the reference itself."""
@@ -595,14 +626,22 @@ class CodecSearch:
 
     def largest_fitting(self, size, limit):
         """The largest quality index whose file is <= limit (sizes grow with the index; where the
-        codec is not monotone, bisection returns a fitting index near the boundary)."""
+        codec is not monotone, the search returns a fitting index next to a non-fitting one).
+        Steps alternate between interpolation of log(size) and halving the bracket."""
         lo, hi = 0, self.codec.steps - 1
         if limit <= 0 or size(lo) > limit:
             return None
         if size(hi) <= limit:
             return hi
+        step = 0
         while hi - lo > 1:  # size(lo) fits, size(hi) does not
-            mid = (lo + hi) // 2
+            if step % 2 == 0:
+                a, b = math.log(size(lo)), math.log(size(hi))
+                t = (math.log(limit) - a) / (b - a) if b > a else 0.5
+                mid = min(hi - 1, max(lo + 1, lo + round(t * (hi - lo))))
+            else:
+                mid = (lo + hi) // 2
+            step += 1
             if size(mid) <= limit:
                 lo = mid
             else:
@@ -634,6 +673,7 @@ class CodecSearch:
 
 def sphc_row(m, spec, budget, sphc, work, threads):
     """One sphc encode at the budget, decoded in the input's layout and measured."""
+    os.makedirs(work, exist_ok=True)
     parts = spec.split()
     model, extra = parts[0], parts[1:]
     tag = "".join(ch if ch.isalnum() else "_" for ch in spec)
@@ -643,19 +683,22 @@ def sphc_row(m, spec, budget, sphc, work, threads):
         back += ".exr"
     row = {"map": m.name, "dataset": m.dataset, "sphc": spec, "budget": budget}
     cmd = [sphc, "encode", m.path, "-m", model, "-o", blob, "-q", "--threads", str(threads)] + extra
-    cmd += ["--max-bytes", str(budget)] if model == "auto" else ["-b", str(budget)]
+    # Fixed models skip encode's own metrics (measured below, as for the codecs); auto needs them.
+    cmd += ["--max-bytes", str(budget)] if model == "auto" else ["-b", str(budget), "--no-metrics"]
     t = time.time()
     try:
         run(cmd, timeout=1800)
         row["encode_s"] = time.time() - t
         info = json.loads(run([sphc, "info", blob, "--json"]))
-        row["model"] = info.get("model", {}).get("spec") if isinstance(info.get("model"), dict) else info.get("model")
+        row["model"] = info.get("model")
         row["bytes"] = os.path.getsize(blob)
         run([sphc, "decode", blob, "--like", m.path, "-o", back, "-q", "--threads", str(threads)])
         row.update(sphc_metrics(sphc, m.path, back))
         row["status"] = "ok"
     except ToolError as e:
-        row["status"], row["error"] = "failed", str(e)
+        # A budget below the model's smallest configuration is a gap, not a failure (as in sphc eval).
+        row["status"] = "skipped" if "is too small for" in str(e) else "failed"
+        row["error"] = str(e)
     return row
 
 
@@ -703,6 +746,11 @@ def summarize(maps, codec_rows, sphc_rows, budgets, codecs, sphc_specs):
                 entry["sphc"][s] = {"maps": len(ok), "rmse": geomean([r["rmse"] for r in ok])
                                     if len(ok) == len(names) else None,
                                     "bytes": max(r["bytes"] for r in ok) if ok else None}
+            # sphc's best row per map: the choice -m auto makes, over these rows only.
+            best = best_by([r for r in sphc_rows if r["dataset"] == ds and r["budget"] == b and r["status"] == "ok"],
+                           lambda r: r["map"])
+            entry["sphc_best_rmse"] = geomean([r["rmse"] for r in best.values()]) if len(best) == len(names) else None
+            entry["sphc_best_rows"] = {n: r["sphc"] for n, r in best.items()}
             out.append(entry)
     return out
 
@@ -723,7 +771,8 @@ def markdown(summary, maps, codecs, sphc_specs, budgets):
         names = [m.name for m in maps if m.dataset == ds]
         lines.append(f"### {ds}: {len(names)} maps ({', '.join(names)})")
         lines.append("")
-        head = ["budget", "best image codec", "codec RMSE", "any codec, per map"] + [f"sphc {s}" for s in sphc_specs]
+        head = ["budget", "best image codec", "codec RMSE", "best codec per map"] + \
+            [f"sphc `{s}`" for s in sphc_specs] + (["sphc best per map", "sphc best ÷ codec"] if sphc_specs else [])
         lines.append("| " + " | ".join(head) + " |")
         lines.append("|" + "---|" * len(head))
         for e in [e for e in summary if e["dataset"] == ds]:
@@ -731,6 +780,9 @@ def markdown(summary, maps, codecs, sphc_specs, budgets):
             cells = [budget_label(e["budget"]), CODEC_LABEL.get(bc, bc) if bc else "none fits",
                      fmt(e["codecs"][bc]["rmse"]) if bc else "–", fmt(e["any_codec_rmse"])]
             cells += [fmt(e["sphc"][s]["rmse"]) for s in sphc_specs]
+            if sphc_specs:
+                sb, cb = e["sphc_best_rmse"], e["codecs"][bc]["rmse"] if bc else None
+                cells += [fmt(sb), f"{sb / cb:.2f}" if sb and cb else "–"]
             lines.append("| " + " | ".join(cells) + " |")
         lines.append("")
         lines.append(f"Every codec ({ds}; geometric mean of each map's best; – where it fits no setting on some map):")
@@ -784,12 +836,13 @@ def main():
     ap.add_argument("inputs", nargs="*", help="maps (files or folders of faces); default: --sets of --data")
     ap.add_argument("--data", default=DEFAULT_DATA, help="data folder")
     ap.add_argument("--sets", default="hdr,ldr", help="data sets (sub-folders of --data)")
-    ap.add_argument("--maps-per-set", type=int, default=4,
+    ap.add_argument("--maps-per-set", type=int, default=3,
                     help="maps per set, evenly spread over its sorted list (0 = all)")
     ap.add_argument("-b", "--budgets", default=",".join(map(str, DEFAULT_BUDGETS)), help="byte budgets")
     ap.add_argument("--codecs", default=",".join(DEFAULT_CODECS), help=f"of {','.join(CODECS)}")
-    ap.add_argument("--transfers", default=",".join(DEFAULT_TRANSFERS),
-                    help=f"HDR transfer curves, of {','.join(TRANSFERS)}")
+    ap.add_argument("--transfers", default=None,
+                    help=f"HDR transfer curves for every codec, of {','.join(TRANSFERS)} (default: linear "
+                         "for 16-bit inputs, linear,gamma2 for 8-bit ones)")
     ap.add_argument("--widths", default=None, help="equirect widths tried (height = width/2)")
     ap.add_argument("--sphc-model", action="append", dest="sphc_models",
                     help="sphc row: model spec, optionally followed by encode flags (repeatable); "
@@ -797,7 +850,7 @@ def main():
     ap.add_argument("--no-sphc", action="store_true", help="image codecs only")
     ap.add_argument("--sphc", default=None, help="sphc binary (default: PATH, then build*/cli/sphc)")
     ap.add_argument("-j", "--jobs", type=int, default=2, help="parallel tool runs")
-    ap.add_argument("--quick", action="store_true", help="one map (the first), fewer widths")
+    ap.add_argument("--quick", action="store_true", help="one map (the first), no width refinement")
     ap.add_argument("--markdown", default=None, help="write the tables here")
     ap.add_argument("--json", default=None, help="write every row and the summary here")
     ap.add_argument("--keep-temp", default=None, help="keep the temporary files in this folder")
@@ -808,11 +861,11 @@ def main():
     for c in codecs:
         if c not in CODECS:
             raise SystemExit(f"codec_compare: unknown codec {c} (known: {', '.join(CODECS)})")
-    transfers = [t for t in a.transfers.split(",") if t]
+    transfers = [t for t in a.transfers.split(",") if t] if a.transfers else []
     for t in transfers:
         if t not in TRANSFERS:
             raise SystemExit(f"codec_compare: unknown transfer {t} (known: {', '.join(TRANSFERS)})")
-    widths = [int(x) for x in a.widths.split(",")] if a.widths else (QUICK_WIDTHS if a.quick else DEFAULT_WIDTHS)
+    widths = [int(x) for x in a.widths.split(",")] if a.widths else DEFAULT_WIDTHS
     sphc_specs = [] if a.no_sphc else (a.sphc_models or DEFAULT_SPHC)
     sphc = find_sphc(a.sphc)
     for tool in ["oiiotool"] + sorted({t for c in codecs for t in CODEC_TOOLS[c.split("-")[0].rstrip("0123456789")]}):
@@ -832,7 +885,8 @@ def main():
 
     tmp = a.keep_temp or tempfile.mkdtemp(prefix="codec_compare-")
     os.makedirs(tmp, exist_ok=True)
-    say(f"{len(maps)} maps, budgets {budgets}, codecs {codecs}, transfers {transfers}, widths {widths}, "
+    say(f"{len(maps)} maps, budgets {budgets}, codecs {codecs}, transfers {transfers or DEFAULT_TRANSFERS}, "
+        f"widths {widths}, "
         f"sphc {sphc_specs}, {a.jobs} jobs, temp {tmp}")
     started = time.time()
     cpu0 = os.times()
@@ -858,8 +912,10 @@ def main():
                     jobs.append(("sphc", m, spec, b, pool.submit(
                         sphc_row, m, spec, b, sphc, os.path.join(tmp, f"map{i}", "sphc"), threads)))
             for c in codecs:
-                ts = [None] if not m.hdr else (["linear"] if CODECS[c].float_input else transfers)
-                search = CodecSearch(m, CODECS[c], ts, widths, budgets, sphc, os.path.join(tmp, f"map{i}", c))
+                ts = [None] if not m.hdr else ["linear"] if CODECS[c].float_input else \
+                    transfers or DEFAULT_TRANSFERS[CODECS[c].bits]
+                search = CodecSearch(m, CODECS[c], ts, widths, not a.quick, budgets, sphc,
+                                     os.path.join(tmp, f"map{i}", c))
                 jobs.append(("codec", m, c, None, pool.submit(search.run)))
         for kind, m, what, b, fut in jobs:
             try:
@@ -873,6 +929,8 @@ def main():
                 if res["status"] == "ok":
                     say(f"{m.dataset}/{m.name} sphc {what} {b} B: {res['bytes']} B, rmse {res['rmse']:.4g} "
                         f"({res['encode_s']:.1f} s)")
+                elif res["status"] == "skipped":
+                    say(f"{m.dataset}/{m.name} sphc {what} {b} B: skipped (below its smallest size)")
                 else:
                     failures.append(f"{m.name} sphc {what} {b}: {res['error']}")
                     say(f"{m.dataset}/{m.name} sphc {what} {b} B: failed: {res['error']}")
