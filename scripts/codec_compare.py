@@ -379,6 +379,7 @@ class Map:
         self.name = os.path.basename(path.rstrip("/"))
         self.equirect = None  # float TIFF of the whole map as an equirect
         self.proxy = None  # a smaller copy in the same layout, the search's reference
+        self.proxy_width = 0  # the equirect width of about the proxy's resolution
         self.width = self.height = self.channels = 0
         self.hdr = False
 
@@ -408,7 +409,8 @@ def prepare_map(m, sphc, work):
     os.makedirs(work, exist_ok=True)
     eq = os.path.join(work, "equirect.tif")
     src = m.path
-    if os.path.isdir(m.path) or not is_equirect_file(m.path):
+    is_equirect = not os.path.isdir(m.path) and is_equirect_file(m.path)
+    if not is_equirect:
         # A cube map: its own bilinear interpolation sampled on an equirect grid, through sphc's
         # cube model at the faces' resolution (the area fit of a same-size grid copies the texels).
         face = face_size(m.path)
@@ -424,6 +426,7 @@ def prepare_map(m, sphc, work):
     m.width, m.height, m.channels = img.width, img.height, img.channels
     m.hdr = max(img.data) > 1.0
     m.proxy = make_proxy(m.path, work)
+    m.proxy_width = PROXY_EQUIRECT_WIDTH if is_equirect else 4 * PROXY_FACE
     return img
 
 
@@ -434,8 +437,12 @@ PROXY_FACE = 128            # cube maps with faces at most this large
 def make_proxy(path, work):
     """A reduced copy of the reference in its own layout. sphc metrics costs about 2 us of CPU
     per reference pixel (the spherical SSIM's 32 taps), 13 s for a 1024^2 cube map, so the
-    search ranks its candidates against this copy and only each codec's choice per budget is
-    measured against the reference itself."""
+    search ranks its candidates against this copy and only each codec's finalists per budget are
+    measured against the reference itself. The copy is point-sampled (`--resample`: bilinear at
+    its pixel centres, no prefilter), so its RMSE estimates the reference's over a subset of the
+    directions; a prefiltered copy was not comparable with a decoded image sampled at the same
+    centres (a 1024-wide AVIF of blender-studio: 0.225 against a filtered 512-wide copy, 0.0129
+    against the map; a 512-wide one 0.098 and 0.766)."""
     out = os.path.join(work, "proxy")
     os.makedirs(out, exist_ok=True)
     if os.path.isdir(path):
@@ -445,7 +452,7 @@ def make_proxy(path, work):
         if n <= PROXY_FACE:
             return path
         for f in faces:
-            run(["oiiotool", os.path.join(path, f), "--resize", f"{PROXY_FACE}x{PROXY_FACE}", "-d", "float",
+            run(["oiiotool", os.path.join(path, f), "--resample", f"{PROXY_FACE}x{PROXY_FACE}", "-d", "float",
                  "-o", os.path.join(out, os.path.splitext(f)[0] + ".exr")])
         return out
     w, h = image_size(path)
@@ -454,7 +461,7 @@ def make_proxy(path, work):
         return path
     f = limit / max(w, h)
     dst = os.path.join(out, os.path.splitext(os.path.basename(path))[0] + ".exr")
-    run(["oiiotool", path, "--resize", f"{round(w * f)}x{round(h * f)}", "-d", "float", "-o", dst])
+    run(["oiiotool", path, "--resample", f"{round(w * f)}x{round(h * f)}", "-d", "float", "-o", dst])
     return dst
 
 
@@ -605,21 +612,32 @@ class CodecSearch:
         return rows
 
     def finish(self):
-        """Measures each budget's best candidate (by the proxy) against the reference itself."""
-        best = {}
+        """Measures each budget's finalists against the reference itself and keeps the best: the
+        proxy's best candidate, and where that is at least half the proxy's width (whose finer
+        detail the proxy cannot see), the proxy's best at each of the next two larger widths."""
+        by_budget = {}
         for r in self.rows:
-            if r["budget"] not in best or r["proxy_rmse"] < best[r["budget"]]["proxy_rmse"]:
-                best[r["budget"]] = r
+            by_budget.setdefault(r["budget"], []).append(r)
         full = {}
-        for b, r in sorted(best.items()):
-            if r["decoded"] not in full:
-                try:
-                    full[r["decoded"]] = sphc_metrics(self.sphc, self.m.path, r["decoded"])
-                except (ToolError, ValueError, KeyError) as e:
-                    say(f"  {self.m.name} {self.codec.name} {b} B: measuring failed: {e}")
-                    continue
-            r.update(full[r["decoded"]])
-            r["chosen"] = True
+        for b, rows in sorted(by_budget.items()):
+            best = min(rows, key=lambda r: r["proxy_rmse"])
+            finalists = [best]
+            if self.m.proxy != self.m.path and 2 * best["width"] >= self.m.proxy_width:
+                for w in sorted({r["width"] for r in rows if r["width"] > best["width"]})[:2]:
+                    finalists.append(min((r for r in rows if r["width"] == w), key=lambda r: r["proxy_rmse"]))
+            for r in finalists:
+                if r["decoded"] not in full:
+                    try:
+                        full[r["decoded"]] = sphc_metrics(self.sphc, self.m.path, r["decoded"])
+                    except (ToolError, ValueError, KeyError) as e:
+                        say(f"  {self.m.name} {self.codec.name} {b} B: measuring failed: {e}")
+                        full[r["decoded"]] = None
+                if full[r["decoded"]] is not None:
+                    r.update(full[r["decoded"]])
+                    r["finalist"] = True
+            measured = [r for r in finalists if r.get("finalist")]
+            if measured:
+                min(measured, key=lambda r: r["rmse"])["chosen"] = True
         for r in self.rows:
             r["decoded"] = os.path.relpath(r["decoded"], self.work)
         return self.rows
@@ -822,10 +840,13 @@ def tool_versions(codecs):
 
 
 def sphc_commit(sphc):
+    """The last commit of sphc's code (lib/, format/, cli/) in this checkout, and whether the
+    working tree differs from it there; the binary itself does not say what it was built from."""
     try:
-        head = run(["git", "-C", REPO, "rev-parse", "--short", "HEAD"]).strip()
+        head = run(["git", "-C", REPO, "log", "-1", "--format=%h", "--", "lib", "format", "cli"]).strip()
         dirty = run(["git", "-C", REPO, "status", "--porcelain", "--untracked-files=no", "--", "lib", "format", "cli"])
-        return head + (" (with uncommitted changes in lib/format/cli)" if dirty.strip() else "")
+        version = run([sphc, "--version"]).strip()
+        return f"{head}{' (working tree has uncommitted changes there)' if dirty.strip() else ''}; {version}"
     except ToolError:
         return None
 
@@ -839,7 +860,7 @@ def main():
     ap.add_argument("--maps-per-set", type=int, default=3,
                     help="maps per set, evenly spread over its sorted list (0 = all)")
     ap.add_argument("-b", "--budgets", default=",".join(map(str, DEFAULT_BUDGETS)), help="byte budgets")
-    ap.add_argument("--codecs", default=",".join(DEFAULT_CODECS), help=f"of {','.join(CODECS)}")
+    ap.add_argument("--codecs", default=",".join(DEFAULT_CODECS), help=f"of {','.join(CODECS)}; none: sphc rows only")
     ap.add_argument("--transfers", default=None,
                     help=f"HDR transfer curves for every codec, of {','.join(TRANSFERS)} (default: linear "
                          "for 16-bit inputs, linear,gamma2 for 8-bit ones)")
@@ -857,7 +878,7 @@ def main():
     a = ap.parse_args()
 
     budgets = [int(x) for x in a.budgets.split(",") if x]
-    codecs = [c for c in a.codecs.split(",") if c]
+    codecs = [c for c in a.codecs.split(",") if c and c != "none"]
     for c in codecs:
         if c not in CODECS:
             raise SystemExit(f"codec_compare: unknown codec {c} (known: {', '.join(CODECS)})")
@@ -917,15 +938,18 @@ def main():
                 search = CodecSearch(m, CODECS[c], ts, widths, not a.quick, budgets, sphc,
                                      os.path.join(tmp, f"map{i}", c))
                 jobs.append(("codec", m, c, None, pool.submit(search.run)))
-        for kind, m, what, b, fut in jobs:
+        # Progress as jobs finish; the rows are kept in submission order (map, model, budget).
+        done = {}
+        by_future = {job[4]: k for k, job in enumerate(jobs)}
+        for fut in concurrent.futures.as_completed(by_future):
+            kind, m, what, b, _ = jobs[by_future[fut]]
             try:
-                res = fut.result()
+                res = done[by_future[fut]] = fut.result()
             except Exception as e:  # a failing run is reported and skipped
                 failures.append(f"{m.name} {what}: {e}")
                 say(f"{m.dataset}/{m.name} {what}: FAILED: {e}")
                 continue
             if kind == "sphc":
-                sphc_rows.append(res)
                 if res["status"] == "ok":
                     say(f"{m.dataset}/{m.name} sphc {what} {b} B: {res['bytes']} B, rmse {res['rmse']:.4g} "
                         f"({res['encode_s']:.1f} s)")
@@ -935,11 +959,15 @@ def main():
                     failures.append(f"{m.name} sphc {what} {b}: {res['error']}")
                     say(f"{m.dataset}/{m.name} sphc {what} {b} B: failed: {res['error']}")
             else:
-                codec_rows += res
                 best = best_by([r for r in res if r.get("chosen")], lambda r: r["budget"])
                 say(f"{m.dataset}/{m.name} {what}: " + ", ".join(
                     f"{bb} B: {best[bb]['rmse']:.4g} ({best[bb]['width']}w {best[bb]['transfer']})"
                     for bb in budgets if bb in best) + f"; {len(res)} measured")
+    for k in sorted(done):
+        if jobs[k][0] == "sphc":
+            sphc_rows.append(done[k])
+        else:
+            codec_rows += done[k]
 
     summary = summarize(maps, codec_rows, sphc_rows, budgets, codecs, sphc_specs)
     wall = time.time() - started
