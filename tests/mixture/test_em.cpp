@@ -40,15 +40,78 @@ TEST_CASE("each M-step recovers the parameters of its own kernel", "[mixture]") 
     INFO(to_string(k));
     REQUIRE(!degenerate);
     CHECK(angle_between(lobe_centre(got), centre) < 2e-3);
-    // Kent's moment estimates and the ASG/GGX fixed points are approximations: 5 % in the
-    // parameter; the survey's closed forms are exact maximum likelihood: 1 %.
-    const bool approximate = k == KernelType::kKent || k == KernelType::kGgx || k == KernelType::kGgxAniso;
+    // The ASG/GGX fixed points are approximations: 5 % in the parameter; the survey's closed
+    // forms and Kent's maximum likelihood are exact: 1 %.
+    const bool approximate = k == KernelType::kGgx || k == KernelType::kGgxAniso;
     const double tol = approximate ? 0.05 : 0.01;
     CHECK(got.u1 == Approx(u1).margin(tol * 3));
     if (is_anisotropic(k)) {
       CHECK(got.u2 == Approx(u2).margin(tol * 3));
       const auto gf = lobe_frame(got.theta, got.phi, got.psi);
       CHECK(std::abs(gf.t[0] * frame.t[0] + gf.t[1] * frame.t[1] + gf.t[2] * frame.t[2]) > 0.99);
+    }
+  }
+}
+
+TEST_CASE("Kent's M-step recovers kappa and beta up to beta near kappa / 2", "[mixture]") {
+  // Kent's (1982) moment estimates alone are 25 % off in beta near kappa / 2; the maximum
+  // likelihood refinement (em.cpp) must recover the exact parameters from exact moments.
+  const std::vector<Vec3> dirs = golden_ratio_points(200000);
+  const Vec3 centre = normalize(Vec3(-0.2, 0.5, 0.7));
+  const Vec3 tangent = normalize(cross(centre, Vec3(1, 0, 0)));
+  for (double kappa : {5.0, 100.0, 1000.0}) {
+    for (double ratio : {0.1, 0.9, 0.99}) {  // 2 beta / kappa
+      const double u1 = std::log(kappa), u2 = std::log(ratio / (1 - ratio));
+      const Lobe truth = lobe_from_axes(centre, tangent, u1, u2);
+      const auto frame = lobe_frame(truth.theta, truth.phi, truth.psi);
+      const auto shape = shape_from_u(KernelType::kKent, u1, u2);
+      const double offset = log_d_offset(KernelType::kKent, u1, u2);
+      std::vector<double> w(dirs.size());
+      for (size_t s = 0; s < dirs.size(); ++s) {
+        double x, y, z, s2;
+        to_local(frame, dirs[s], &x, &y, &z, &s2);
+        w[s] = std::exp(log_d_with_offset(KernelType::kKent, Local{x, y, z, s2}, shape, offset));
+      }
+      bool degenerate = false;
+      const Lobe got = m_step_lobe(KernelType::kKent, dirs, w, kMaxU, &degenerate);
+      REQUIRE(!degenerate);
+      const auto want = survey_params(KernelType::kKent, u1, u2), have = survey_params(KernelType::kKent, got.u1, got.u2);
+      INFO("kappa " << kappa << " beta " << want.b << ": got " << have.a << ", " << have.b);
+      CHECK(have.a == Approx(want.a).epsilon(1e-3));
+      CHECK(have.b == Approx(want.b).epsilon(1e-3));
+      CHECK(angle_between(lobe_centre(got), centre) < 1e-6);
+      const auto gf = lobe_frame(got.theta, got.phi, got.psi);
+      CHECK(std::abs(gf.t[0] * frame.t[0] + gf.t[1] * frame.t[1] + gf.t[2] * frame.t[2]) > 0.9999);
+    }
+  }
+}
+
+TEST_CASE("EM recovers a known Kent lobe from a rendered map", "[mixture]") {
+  // One anisotropic Kent lobe (major axis b, survey Sec. 5.2's D^Kent) rendered at 128 x 64;
+  // em and reduce-em must find its centre, frame, kappa, beta and amplitudes.
+  for (auto [kappa, beta] : {std::pair{60.0, 20.0}, std::pair{200.0, 90.0}}) {
+    Mixture truth(KernelType::kKent, 3);
+    const double ratio = 2 * beta / kappa;
+    const Vec3 c = normalize(Vec3(0.3, -0.5, 0.6)), t = normalize(cross(c, Vec3(0, 0, 1)));
+    truth.set_lobes({lobe_from_axes(c, t, std::log(kappa), std::log(ratio / (1 - ratio)))});
+    for (int ch = 0; ch < 3; ++ch) truth.amplitude(0, ch) = 5.0 + ch;
+    const SphericalImage img = testing::render_mixture(truth, 128, 64);
+    const auto tf = lobe_frame(truth.lobes()[0].theta, truth.lobes()[0].phi, truth.lobes()[0].psi);
+    for (const char* fit : {"em", "reduce-em"}) {
+      EncodeOptions eo;
+      eo.spec = std::string("mix:kernel=kent,lobes=1,fit=") + fit;
+      auto r = encode_image(img, eo);
+      REQUIRE(r.ok());
+      const Mixture& m = dynamic_cast<const MixtureModel&>(*r->model).mixture();
+      const Lobe& l = m.lobes()[0];
+      const auto p = survey_params(KernelType::kKent, l.u1, l.u2);
+      const auto f = lobe_frame(l.theta, l.phi, l.psi);
+      INFO(fit << " kappa " << kappa << " beta " << beta << ": got " << p.a << ", " << p.b);
+      CHECK(p.a == Approx(kappa).epsilon(5e-3));
+      CHECK(p.b == Approx(beta).epsilon(5e-3));
+      CHECK(angle_between(lobe_centre(l), c) < 1e-3);
+      CHECK(std::abs(f.t[0] * tf.t[0] + f.t[1] * tf.t[1] + f.t[2] * tf.t[2]) > 0.9999);
+      for (int ch = 0; ch < 3; ++ch) CHECK(m.amplitude(0, ch) == Approx(5.0 + ch).epsilon(5e-3));
     }
   }
 }
