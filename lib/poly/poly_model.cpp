@@ -3,9 +3,13 @@
 #include <algorithm>
 #include <cmath>
 
+#include "core/colour.h"
 #include "core/half.h"
 #include "core/parallel.h"
+#include "format/blob.h"
+#include "format/integer_stream.h"
 #include "format/model_kind.h"
+#include "format/quantizer.h"
 #include "poly/legendre.h"
 #include "poly/projection.h"
 
@@ -24,6 +28,9 @@ const char* fit_name(PolyFit f) { return f == PolyFit::kLeastSquares ? "lsq" : "
 float round_to_precision(double v, Precision precision) {
   return format::stored_value(static_cast<float>(v), precision);
 }
+
+// Quantized payload contexts: one per band (up to 31) and colour class (luma / chroma).
+constexpr int kBandContexts = 32;
 
 }  // namespace
 
@@ -74,7 +81,12 @@ Status PolyModel::fit(const Target& target, const FitOptions& options, FitSummar
       for (int ch = 0; ch < c_count; ++ch) c[i * c_count + ch] *= w;
     }
   }
-  SPHC_RETURN_IF_ERROR(set_coefficients(c));
+  if (context().precision == Precision::kQuantized) {
+    SPHC_RETURN_IF_ERROR(quantize_to_budget(c));
+    fit_method_ += ", quantized (step " + std::to_string(format::step_from_code(step_code_)) + ")";
+  } else {
+    SPHC_RETURN_IF_ERROR(set_coefficients(c));
+  }
   if (summary) {
     summary->method = fit_method_;
     summary->termination = "closed form";
@@ -123,7 +135,91 @@ void PolyModel::write_config(format::ByteWriter& w) const {
   w.u8(settings_.variant);
 }
 
+bool PolyModel::opponent() const { return channels() == 3; }
+
+std::vector<uint16_t> PolyModel::quantizer_contexts() const {
+  const int c = channels();
+  std::vector<uint16_t> contexts(basis_->size() * c);
+  for (size_t i = 0; i < basis_->size(); ++i) {
+    const int band = std::min(kBandContexts - 1, basis_->band(i));
+    for (int ch = 0; ch < c; ++ch) contexts[i * c + ch] = static_cast<uint16_t>((ch > 0 && opponent() ? kBandContexts : 0) + band);
+  }
+  return contexts;
+}
+
+void PolyModel::dequantize() {
+  const double step = format::step_from_code(step_code_);
+  const int c = channels();
+  coefficients_.assign(quantized_.size(), 0.0f);
+  for (size_t i = 0; i * c < quantized_.size(); ++i) {
+    double v[4];
+    for (int ch = 0; ch < c; ++ch) v[ch] = quantized_[i * c + ch] * step;
+    if (opponent()) {
+      double rgb[3];
+      opponent_to_rgb(v[0], v[1], v[2], rgb);
+      for (int ch = 0; ch < 3; ++ch) v[ch] = rgb[ch];
+    }
+    for (int ch = 0; ch < c; ++ch) coefficients_[i * c + ch] = static_cast<float>(v[ch]);
+  }
+}
+
+Status PolyModel::quantize_to_budget(const std::vector<double>& c) {
+  const int channel_count = channels();
+  std::vector<double> x(c.size());
+  double largest = 1e-30;
+  for (size_t i = 0; i * channel_count < c.size(); ++i) {
+    double* v = &x[i * channel_count];
+    if (opponent()) rgb_to_opponent(c[i * 3], c[i * 3 + 1], c[i * 3 + 2], v);
+    else for (int ch = 0; ch < channel_count; ++ch) v[ch] = c[i * channel_count + ch];
+    for (int ch = 0; ch < channel_count; ++ch) {
+      if (!std::isfinite(v[ch])) return Status::Numerical(spec() + ": a fitted coefficient is not finite");
+      largest = std::max(largest, std::fabs(v[ch]));
+    }
+  }
+  const std::vector<uint16_t> contexts = quantizer_contexts();
+  format::ByteWriter config;
+  write_config(config);
+  auto code_at = [&](uint16_t code) {
+    quantized_.resize(x.size());
+    const double step = format::step_from_code(code);
+    for (size_t i = 0; i < x.size(); ++i) quantized_[i] = format::quantize(x[i], step);
+    coded_ = format::encode_integer_stream(quantized_, contexts, 2 * kBandContexts);
+    return format::blob_size(config.size(), 2 + coded_.size());
+  };
+  // An orthonormal basis makes one step for every coefficient the equal-slope choice; the
+  // dead zone then drops the high bands the budget cannot afford, and the zeros cost
+  // fractions of a bit. The finest step that fits, by bisection on the monotone step code.
+  const uint16_t finest = static_cast<uint16_t>(std::min(65535, format::code_at_most(largest / (1 << 23)) + 1));
+  const uint16_t coarsest = std::max(finest, format::code_at_most(largest / (1 - format::kDeadZoneRounding)));
+  uint16_t code = coarsest;
+  if (context().budget == 0) {
+    code = static_cast<uint16_t>(std::max(static_cast<int>(finest), static_cast<int>(coarsest) - 16 * 256));
+  } else {
+    if (code_at(coarsest) > context().budget) {
+      return Status::Invalid(spec() + ": the budget of " + std::to_string(context().budget) +
+                             " bytes does not hold even an empty quantized payload");
+    }
+    uint32_t good = coarsest, bad = finest;
+    if (code_at(finest) <= context().budget) good = finest;
+    while (good > bad + 1) {
+      const uint32_t mid = bad + (good - bad) / 2;
+      if (code_at(static_cast<uint16_t>(mid)) <= context().budget) good = mid;
+      else bad = mid;
+    }
+    code = static_cast<uint16_t>(good);
+  }
+  code_at(code);
+  step_code_ = code;
+  dequantize();
+  return Status::Ok();
+}
+
 void PolyModel::write_payload(format::ByteWriter& w) const {
+  if (context().precision == Precision::kQuantized) {
+    w.u16(step_code_);
+    w.append(coded_);
+    return;
+  }
   const bool half = context().precision == Precision::kF16;
   const size_t count = basis_->size() * channels();
   for (size_t i = 0; i < count; ++i) {
@@ -135,6 +231,19 @@ void PolyModel::write_payload(format::ByteWriter& w) const {
 
 Status PolyModel::read_payload(format::ByteReader& r) {
   const size_t count = basis_->size() * channels();
+  if (context().precision == Precision::kQuantized) {
+    step_code_ = r.u16();
+    if (!r.ok()) return r.status();
+    const auto bytes = r.take(r.remaining());
+    coded_.assign(bytes.begin(), bytes.end());
+    quantized_ = format::decode_integer_stream(coded_, quantizer_contexts(), 2 * kBandContexts, format::kMaxQuantized);
+    dequantize();
+    for (float v : coefficients_) {
+      if (!std::isfinite(v)) return Status::Corrupt("a polynomial coefficient is beyond float range");
+    }
+    fit_method_.clear();
+    return Status::Ok();
+  }
   if (!r.remaining_at_least(count, format::bytes_per_value(context().precision), "polynomial coefficients")) {
     return r.status();
   }
@@ -198,6 +307,20 @@ Result<std::unique_ptr<Model>> create_poly_model(
   if (bands) return make(static_cast<int>(*bands), fit, window);
   if (params.has("bands")) return Status::Invalid(name + ": bad bands");  // reported by params.finish()
   if (context.budget == 0) return Status::Invalid(name + ": give a byte budget (-b) or bands=N");
+  if (context.precision == Precision::kQuantized) {
+    // A quantized blob's size is known only after the fit. Take the bands whose f16 payload
+    // would need kQuantizedHeadroom times the budget: the quantizer then zeroes the high bands
+    // the budget cannot pay for, at a fraction of a bit each.
+    constexpr size_t kQuantizedHeadroom = 4;
+    int chosen = 1;
+    for (int n = 1; n <= traits.max_bands; ++n) {
+      auto m = make(n, fit, window);
+      const auto* poly = dynamic_cast<const PolyModel*>(m.get());
+      if (poly == nullptr || poly->basis().size() * context.channels * 2 > kQuantizedHeadroom * context.budget) break;
+      chosen = n;
+    }
+    return make(chosen, fit, window);
+  }
   return largest_within_budget(name, 1, traits.max_bands, context.budget,
                                [&](int n) { return make(n, fit, window); });
 }

@@ -13,7 +13,10 @@
 // Config bytes (after the blob header): varint bands, u8 flags (bit 0: lanczos window,
 // bit 1: fitted by lsq; other bits reserved, zero), u8 variant (family-specific: sh's
 // hemisphere extension, makhotkin's ortho; 0 otherwise).
-// Payload: size() * channels values, coefficient-major ([i][channel]), f32 or f16 little endian.
+// Payload: size() * channels values, coefficient-major ([i][channel]), f32 or f16 little endian;
+// quantized (precision q): u16 step code, then the range-coded integers (format/
+// integer_stream.h), coefficient-major, opponent colours for RGB (core/colour.h), one step for
+// all (the bases are orthonormal or nearly so), contexts by band and colour class.
 #pragma once
 
 #include <functional>
@@ -66,8 +69,17 @@ class PolyModel final : public Model {
  private:
   PolySettings settings_;
   std::unique_ptr<Basis> basis_;
+  // Quantized storage (format/SPEC.md, polynomial bases, precision q).
+  bool opponent() const;
+  std::vector<uint16_t> quantizer_contexts() const;
+  Status quantize_to_budget(const std::vector<double>& coefficients);
+  void dequantize();  // quantized_ and step_code_ -> coefficients_
+
   std::vector<float> coefficients_;
   std::string fit_method_;
+  uint16_t step_code_ = 0;
+  std::vector<int32_t> quantized_;
+  std::vector<uint8_t> coded_;
 };
 
 // What a family tells the shared create/decode code.

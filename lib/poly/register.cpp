@@ -3,11 +3,10 @@
 namespace sphc {
 
 void register_poly_models(Registry& registry) {
-  registry.add(sh_family());
-  registry.add(hsh_family());
-  registry.add(hbasis_family());
-  registry.add(zernike_family());
-  registry.add(makhotkin_family());
+  for (ModelFamily f : {sh_family(), hsh_family(), hbasis_family(), zernike_family(), makhotkin_family()}) {
+    f.quantized = true;  // PolyModel's quantized payload serves every basis
+    registry.add(std::move(f));
+  }
 }
 
 }  // namespace sphc
