@@ -82,7 +82,8 @@ Status GridModel::fit(const Target& target, const FitOptions& options, FitSummar
   allocate();
   SPHC_RETURN_IF_ERROR(fit_area(target, options));
   if (summary) summary->method = "area average";
-  if (fit_method_ == GridFit::kLeastSquares) return fit_least_squares(target, options, summary);
+  if (fit_method_ == GridFit::kLeastSquares) SPHC_RETURN_IF_ERROR(fit_least_squares(target, options, summary));
+  if (quantized()) return quantize_to_budget(summary);
   return Status::Ok();
 }
 
@@ -214,11 +215,17 @@ Status GridModel::fit_least_squares(const Target& target, const FitOptions& opti
 }
 
 void GridModel::write_payload(format::ByteWriter& w) const {
+  if (quantized()) {
+    w.u16(step_code_);
+    w.append(coded_);
+    return;
+  }
   const size_t count = support_count() * channels();
   for (size_t i = 0; i < count; ++i) w.value(values_.empty() ? 0.0f : values_[i], context().precision);
 }
 
 Status GridModel::read_payload(format::ByteReader& r) {
+  if (quantized()) return read_quantized(r);
   const size_t unit = format::bytes_per_value(context().precision);
   if (!r.remaining_at_least(support_count() * channels(), unit, "grid values")) return r.status();
   allocate();

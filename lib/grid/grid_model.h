@@ -37,6 +37,7 @@ class GridModel : public Model {
   void write_payload(format::ByteWriter& w) const override;
   Status read_payload(format::ByteReader& r) override;
   nlohmann::json describe() const override;
+  size_t stored_value_count() const override { return support_count() * channels(); }
 
   virtual size_t support_count() const = 0;
   // The interpolation at d: writes up to kMaxTaps taps whose weights sum to 1, returns the count.
@@ -67,9 +68,15 @@ class GridModel : public Model {
  private:
   Status fit_area(const Target& target, const FitOptions& options);
   Status fit_least_squares(const Target& target, const FitOptions& options, FitSummary* summary);
+  // Quantized storage (grid_quantized.cpp): closed-loop DPCM of the support values.
+  bool quantized() const { return context().precision == Precision::kQuantized; }
+  Status quantize_to_budget(FitSummary* summary);
+  Status read_quantized(format::ByteReader& r);
 
   GridFit fit_method_;
   std::vector<float> values_;
+  uint16_t step_code_ = 0;
+  std::vector<uint8_t> coded_;
 };
 
 // Sets family.create and family.decode for a grid whose resolution is one integer n in

@@ -3,15 +3,11 @@
 namespace sphc {
 
 void register_grid_models(Registry& registry) {
-  registry.add(polar_family());
-  registry.add(polar_equal_area_family());
-  registry.add(cube_family());
-  registry.add(hemi_family());
-  registry.add(octa_family());
-  registry.add(tetra_family());
-  registry.add(icosa_family());
-  registry.add(healpix_family());
-  registry.add(isocube_family());
+  for (ModelFamily f : {polar_family(), polar_equal_area_family(), cube_family(), hemi_family(), octa_family(),
+                        tetra_family(), icosa_family(), healpix_family(), isocube_family()}) {
+    f.quantized = true;  // GridModel's quantized payload (grid_quantized.cpp) serves every grid
+    registry.add(std::move(f));
+  }
 }
 
 }  // namespace sphc

@@ -80,12 +80,21 @@ class Model {
   // against r.remaining_at_least() before allocating; the caller checks for trailing bytes.
   virtual Status read_payload(format::ByteReader& r) = 0;
 
+  // Scalars the payload stores (e.g. supports x channels). Quantized blobs (Precision::
+  // kQuantized) know their size only after the fit, so budget sizing takes the configuration
+  // whose f16 payload would need kQuantizedHeadroom times the budget; 0: not sized that way.
+  virtual size_t stored_value_count() const { return 0; }
+
   // Model parameters for `sphc info` (resolution, band count, lobes, area deviation, ...).
   virtual nlohmann::json describe() const { return nlohmann::json::object(); }
 
  private:
   ModelContext context_;
 };
+
+// How much larger than the budget a quantized configuration's f16 payload may be: the
+// quantizer's dead zone and entropy coder bring it back under the budget.
+inline constexpr double kQuantizedHeadroom = 2.5;
 
 // Blob size of the model as configured (header, config, payload, checksum).
 size_t model_blob_size(const Model& model);

@@ -1,6 +1,9 @@
 #include "model/registry.h"
 
 #include <algorithm>
+#include <cmath>
+
+#include "format/blob.h"
 
 namespace sphc {
 
@@ -62,10 +65,24 @@ Result<std::unique_ptr<Model>> Registry::create(const std::string& spec, const M
   return std::move(model.value());
 }
 
+namespace {
+// The size that budget sizing compares with the budget: the blob itself, or for quantized
+// configurations the f16 payload scaled down by the headroom.
+size_t sizing_bytes(const Model& model) {
+  if (model.context().precision == Precision::kQuantized && model.stored_value_count() > 0) {
+    format::ByteWriter config;
+    model.write_config(config);
+    const double f16 = static_cast<double>(format::blob_size(config.size(), 2 * model.stored_value_count()));
+    return static_cast<size_t>(std::ceil(f16 / kQuantizedHeadroom));
+  }
+  return model_blob_size(model);
+}
+}  // namespace
+
 Result<std::unique_ptr<Model>> largest_within_budget(const std::string& family, int lo, int hi, size_t budget,
                                                      const std::function<std::unique_ptr<Model>(int n)>& make) {
   auto smallest = make(lo);
-  const size_t smallest_bytes = model_blob_size(*smallest);
+  const size_t smallest_bytes = sizing_bytes(*smallest);
   if (smallest_bytes > budget) {
     return Status::Invalid("budget of " + std::to_string(budget) + " bytes is too small for " + family +
                            ": its smallest configuration (" + smallest->spec() + ") needs " +
@@ -76,7 +93,7 @@ Result<std::unique_ptr<Model>> largest_within_budget(const std::string& family, 
   // would serialize a payload of gigabytes for large grids.
   int good = lo, bad = hi + 1;
   for (int n = std::max(lo + 1, 2 * lo); n <= hi; n = n > hi / 2 ? hi : 2 * n) {
-    if (model_blob_size(*make(n)) > budget) {
+    if (sizing_bytes(*make(n)) > budget) {
       bad = n;
       break;
     }
@@ -85,7 +102,7 @@ Result<std::unique_ptr<Model>> largest_within_budget(const std::string& family, 
   }
   while (bad - good > 1) {
     const int mid = good + (bad - good) / 2;
-    if (model_blob_size(*make(mid)) <= budget) good = mid;
+    if (sizing_bytes(*make(mid)) <= budget) good = mid;
     else bad = mid;
   }
   return make(good);

@@ -43,7 +43,9 @@ EncodeResult encode(const std::string& spec, size_t budget, Precision precision,
 TEST_CASE("quantized families: budget used, bit-exact round trip, deterministic", "[quantized]") {
   const std::vector<std::pair<std::string, Domain>> specs = {
       {"sh", Domain::kSphere},          {"sh", Domain::kHemisphere}, {"hsh", Domain::kHemisphere},
-      {"zernike", Domain::kHemisphere}, {"wavelet2d:map=polar", Domain::kSphere}};
+      {"zernike", Domain::kHemisphere}, {"wavelet2d:map=polar", Domain::kSphere},
+      {"cube", Domain::kSphere},        {"icosa", Domain::kSphere},  {"hemi", Domain::kHemisphere},
+      {"polar:fit=lsq", Domain::kSphere}};
   for (const auto& [spec, domain] : specs) {
     for (size_t budget : {300, 1500}) {
       INFO(spec << " " << to_string(domain) << " budget " << budget);
@@ -66,7 +68,7 @@ TEST_CASE("quantized families: budget used, bit-exact round trip, deterministic"
 }
 
 TEST_CASE("quantized families reach the float32 error in at most half the bytes", "[quantized]") {
-  for (const std::string spec : {"sh", "wavelet2d:map=cube"}) {
+  for (const std::string spec : {"sh", "wavelet2d:map=cube", "cube", "healpix"}) {
     for (size_t budget : {1024, 4096}) {
       const double f32 = encode(spec, budget, Precision::kF32).metrics.rmse;
       const double q = encode(spec, budget / 2, Precision::kQuantized).metrics.rmse;
@@ -103,6 +105,25 @@ TEST_CASE("quantized sh: hostile payloads decode to finite coefficients or are r
       for (float x : v) REQUIRE(std::isfinite(x));
     }
   }
+}
+
+TEST_CASE("quantized grids: a config claiming more values than the payload justifies is refused", "[quantized]") {
+  ModelContext context;
+  context.precision = Precision::kQuantized;
+  auto big = Registry::instance().create("cube:size=4096", context);  // 6 * 4096^2 * 3 values
+  REQUIRE(big.ok());
+  format::Blob blob;
+  blob.header.format_version = 2;
+  blob.header.kind = ModelKind::kCube;
+  blob.header.precision = Precision::kQuantized;
+  blob.header.channels = 3;
+  format::ByteWriter config;
+  big.value()->write_config(config);
+  blob.config = config.bytes();
+  blob.payload = {0, 0x80, 1, 2, 3, 4, 5, 6, 7, 8};
+  auto decoded = decode_blob(format::write_blob(blob));
+  REQUIRE_FALSE(decoded.ok());
+  CHECK(decoded.status().message().find("values per byte") != std::string::npos);
 }
 
 TEST_CASE("quantized sh: a constant map is reproduced (white furnace)", "[quantized]") {
