@@ -7,7 +7,9 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <cstdio>
+#include <cstring>
 #include <filesystem>
 #include <limits>
 #include <memory>
@@ -116,6 +118,15 @@ Result<RawImage> read_pixels(OpenedImage& opened, const std::string& path) {
 }
 
 Status check_finite(const RawImage& raw) {
+  // A branch-free scan first (exponent bits all ones: Inf or NaN), which the compiler
+  // vectorizes; the pixel-by-pixel search for the message only when it finds something.
+  uint32_t non_finite = 0;
+  for (float v : raw.data) {
+    uint32_t bits;
+    std::memcpy(&bits, &v, sizeof bits);
+    non_finite |= static_cast<uint32_t>((bits & 0x7f800000u) == 0x7f800000u);
+  }
+  if (non_finite == 0) return Status::Ok();
   for (int y = 0; y < raw.height; ++y) {
     for (int x = 0; x < raw.width; ++x) {
       const float* p = raw.pixel(x, y);

@@ -1,86 +1,116 @@
 #include "target/target.h"
 
+#include <algorithm>
 #include <cmath>
 
 #include "core/parallel.h"
 #include "image/cube_geometry.h"
 
 namespace sphc {
-namespace {
 
-// Per-pixel geometry from small tables instead of per-pixel trigonometry: an equirect row
-// shares theta and its solid angle, a column shares phi; the six cube faces share one table
-// of texel solid angles.
-struct GeometryTables {
-  std::vector<double> sin_theta, cos_theta, row_solid_angle;  // equirect, per row
-  std::vector<double> cos_phi, sin_phi;                       // equirect, per column
-  std::vector<double> face_solid_angle;                       // cube, per texel of one face
-};
-
-GeometryTables make_tables(const SphericalImage& image) {
-  GeometryTables t;
+Target::Target(const SphericalImage& image, Domain domain, int threads)
+    : image_(&image), domain_(domain), threads_(threads) {
   const int w = image.width(), h = image.height();
-  if (image.geometry() == ImageGeometry::kCube) {
-    t.face_solid_angle.resize(static_cast<size_t>(w) * h);
+  const bool cube = image.geometry() == ImageGeometry::kCube;
+  if (cube) {
+    tables_.face_solid_angle.resize(static_cast<size_t>(w) * h);
     for (int j = 0; j < h; ++j) {
-      for (int i = 0; i < w; ++i) t.face_solid_angle[static_cast<size_t>(j) * w + i] = cube_texel_solid_angle(w, i, j);
+      for (int i = 0; i < w; ++i) tables_.face_solid_angle[static_cast<size_t>(j) * w + i] = cube_texel_solid_angle(w, i, j);
     }
-    return t;
+  } else {
+    for (int j = 0; j < h; ++j) {
+      const double theta = kPi * (j + 0.5) / h;
+      tables_.sin_theta.push_back(std::sin(theta));
+      tables_.cos_theta.push_back(std::cos(theta));
+      tables_.row_solid_angle.push_back((std::cos(kPi * j / h) - std::cos(kPi * (j + 1) / h)) * kTwoPi / w);
+    }
+    for (int i = 0; i < w; ++i) {
+      const double phi = kTwoPi * (0.5 - (i + 0.5) / w);
+      tables_.cos_phi.push_back(std::cos(phi));
+      tables_.sin_phi.push_back(std::sin(phi));
+    }
   }
-  for (int j = 0; j < h; ++j) {
-    const double theta = kPi * (j + 0.5) / h;
-    t.sin_theta.push_back(std::sin(theta));
-    t.cos_theta.push_back(std::cos(theta));
-    t.row_solid_angle.push_back((std::cos(kPi * j / h) - std::cos(kPi * (j + 1) / h)) * kTwoPi / w);
+  const size_t n = image.pixel_count(), width = static_cast<size_t>(w);
+  // Kept pixels per equirect row: the rows view exists when each row is kept or dropped whole.
+  std::vector<size_t> kept_in_row(cube ? 0 : static_cast<size_t>(h), width);
+  if (domain == Domain::kSphere) {
+    // Every pixel is a sample: the per-sample geometry waits for its first use. The total is
+    // summed in pixel order, as over the per-sample array.
+    size_ = n;
+    if (cube) {
+      for (size_t face = 0; face < n / tables_.face_solid_angle.size(); ++face) {
+        for (double a : tables_.face_solid_angle) total_solid_angle_ += a;
+      }
+    } else {
+      for (double a : tables_.row_solid_angle) {
+        for (size_t i = 0; i < width; ++i) total_solid_angle_ += a;
+      }
+    }
+  } else {
+    Samples all = all_pixels();
+    std::fill(kept_in_row.begin(), kept_in_row.end(), 0);
+    size_t kept = 0;
+    for (size_t p = 0; p < n; ++p) {
+      if (!in_domain(domain, all.directions[p])) continue;
+      all.directions[kept] = all.directions[p];
+      all.solid_angles[kept] = all.solid_angles[p];
+      pixel_index_.push_back(p);
+      if (!cube) ++kept_in_row[p / width];
+      ++kept;
+    }
+    all.directions.resize(kept);
+    all.solid_angles.resize(kept);
+    all.directions.shrink_to_fit();
+    all.solid_angles.shrink_to_fit();
+    for (double a : all.solid_angles) total_solid_angle_ += a;
+    size_ = kept;
+    samples_ = std::move(all);
+    samples_ready_.store(true, std::memory_order_release);
   }
-  for (int i = 0; i < w; ++i) {
-    const double phi = kTwoPi * (0.5 - (i + 0.5) / w);
-    t.cos_phi.push_back(std::cos(phi));
-    t.sin_phi.push_back(std::sin(phi));
+  if (!cube && std::all_of(kept_in_row.begin(), kept_in_row.end(), [&](size_t k) { return k == 0 || k == width; })) {
+    for (size_t j = 0; j < kept_in_row.size(); ++j) {
+      if (kept_in_row[j] == 0) continue;
+      equirect_rows_.rows.push_back(static_cast<int>(j));
+      equirect_rows_.cos_theta.push_back(tables_.cos_theta[j]);
+      equirect_rows_.sin_theta.push_back(tables_.sin_theta[j]);
+      equirect_rows_.solid_angle.push_back(tables_.row_solid_angle[j]);
+    }
+    equirect_rows_.cos_phi = tables_.cos_phi;
+    equirect_rows_.sin_phi = tables_.sin_phi;
   }
-  return t;
 }
 
-}  // namespace
-
-Target::Target(const SphericalImage& image, Domain domain, int threads) : image_(&image), domain_(domain) {
+Target::Samples Target::all_pixels() const {
+  const SphericalImage& image = *image_;
   const size_t n = image.pixel_count();
-  const GeometryTables tables = make_tables(image);
+  const bool cube = image.geometry() == ImageGeometry::kCube;
   const size_t w = static_cast<size_t>(image.width()), per_face = w * static_cast<size_t>(image.height());
-  directions_.resize(n);
-  solid_angles_.resize(n);
+  Samples s;
+  s.directions.resize(n);
+  s.solid_angles.resize(n);
   // Every pixel's geometry is independent of the others: any split gives the same result.
-  parallel_chunks(n, 1 << 16, threads, [&](size_t begin, size_t end, size_t) {
+  parallel_chunks(n, 1 << 16, threads_, [&](size_t begin, size_t end, size_t) {
     for (size_t p = begin; p < end; ++p) {
-      if (image.geometry() == ImageGeometry::kCube) {
-        directions_[p] = image.pixel_direction(p);
-        solid_angles_[p] = tables.face_solid_angle[p % per_face];
+      if (cube) {
+        s.directions[p] = image.pixel_direction(p);
+        s.solid_angles[p] = tables_.face_solid_angle[p % per_face];
       } else {
         const size_t j = p / w, i = p % w;
-        directions_[p] = Vec3(tables.sin_theta[j] * tables.cos_phi[i], tables.sin_theta[j] * tables.sin_phi[i],
-                              tables.cos_theta[j]);
-        solid_angles_[p] = tables.row_solid_angle[j];
+        s.directions[p] = Vec3(tables_.sin_theta[j] * tables_.cos_phi[i], tables_.sin_theta[j] * tables_.sin_phi[i],
+                               tables_.cos_theta[j]);
+        s.solid_angles[p] = tables_.row_solid_angle[j];
       }
     }
   });
-  if (domain == Domain::kSphere) {
-    pixel_index_.resize(n);
-    for (size_t p = 0; p < n; ++p) pixel_index_[p] = p;
-  } else {
-    size_t kept = 0;
-    for (size_t p = 0; p < n; ++p) {
-      if (!in_domain(domain, directions_[p])) continue;
-      directions_[kept] = directions_[p];
-      solid_angles_[kept] = solid_angles_[p];
-      pixel_index_.push_back(p);
-      ++kept;
-    }
-    directions_.resize(kept);
-    solid_angles_.resize(kept);
-    directions_.shrink_to_fit();
-    solid_angles_.shrink_to_fit();
-  }
-  for (double a : solid_angles_) total_solid_angle_ += a;
+  return s;
+}
+
+// Only the sphere gets here (other domains build their samples in the constructor).
+void Target::build_samples() const {
+  std::call_once(samples_once_, [this] {
+    samples_ = all_pixels();
+    samples_ready_.store(true, std::memory_order_release);
+  });
 }
 
 }  // namespace sphc
