@@ -31,6 +31,17 @@ class Basis {
   // and continuous everywhere.
   virtual void eval(std::span<const Vec3> dirs, double* values, size_t stride) const = 0;
 
+  // Separable bases: b_i(theta, phi) = Theta_i(theta) A_{m_i}(phi), with A_m(phi) = cos(m phi)
+  // for m > 0, 1 for m = 0 and sin(|m| phi) for m < 0 (phi = atan2(y, x)). A row of an
+  // equirect target has one theta, so projection there needs one Fourier sum per row and order
+  // instead of every function at every texel (poly/projection.cpp).
+  virtual bool separable() const { return false; }
+  // Separable bases only (programmer error otherwise): m_i of function i ...
+  virtual int azimuthal_order(size_t i) const;
+  // ... and values[i * stride + k] = Theta_i at (cos theta, sin theta) = (t[k], s[k]) for
+  // count <= kMaxBatch, i.e. b_i where A_{m_i} = 1.
+  virtual void eval_polar(size_t count, const double* t, const double* s, double* values, size_t stride) const;
+
   static constexpr size_t kMaxBatch = 64;
 };
 

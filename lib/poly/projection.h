@@ -16,7 +16,10 @@
 namespace sphc {
 
 // c_i = sum over samples s of Omega_s b_i(d_s) f(d_s) (solid-angle weights of Target). Exact
-// coefficients of an orthonormal basis up to the quadrature error of the pixel grid.
+// coefficients of an orthonormal basis up to the quadrature error of the pixel grid. A
+// separable basis on an equirect target is summed row by row (Fourier sums per row, see the
+// .cpp): the same sum over every texel in another order, so it agrees with the per-texel path
+// to rounding.
 std::vector<double> project_onto_basis(const Basis& basis, const Target& target, int threads);
 
 // argmin_c sum_s Omega_s (f(d_s) - sum_i c_i b_i(d_s))^2, i.e. the coefficients minimizing the

@@ -13,6 +13,7 @@
 //   even  f(pi - theta, phi) = +f: l + m even, n (n + 1) / 2 coefficients; free horizon.
 //   lsq   all n^2 functions, fitted by least squares over the hemisphere's samples.
 // The measured comparison is in docs/poly.md; the default is the best of them there.
+#include <algorithm>
 #include <cmath>
 
 #include "model/registry.h"
@@ -40,6 +41,23 @@ class ShBasis final : public Basis {
     double t[kMaxBatch], x[kMaxBatch], y[kMaxBatch];
     for (size_t k = 0; k < dirs.size(); ++k) t[k] = dirs[k].z, x[k] = dirs[k].x, y[k] = dirs[k].y;
     table_.harmonics(dirs.size(), t, x, y, values, stride);
+  }
+  // y_l^m = sqrt(2) Qt_l^|m|(t) sin^|m|(theta) {cos, sin}(|m| phi) (m != 0): the polar part is the
+  // harmonic at phi = 0 (X + iY = sin theta), where the m < 0 rows vanish and take the m > 0 ones.
+  bool separable() const override { return true; }
+  int azimuthal_order(size_t i) const override {
+    const int l = band(i);
+    return static_cast<int>(i) - l * (l + 1);
+  }
+  void eval_polar(size_t count, const double* t, const double* s, double* values, size_t stride) const override {
+    const double zero[kMaxBatch] = {};
+    table_.harmonics(count, t, s, zero, values, stride);
+    for (int l = 1; l < bands_; ++l) {
+      for (int m = 1; m <= l; ++m) {
+        const double* src = values + sh_index(l, m) * stride;
+        std::copy(src, src + count, values + sh_index(l, -m) * stride);
+      }
+    }
   }
 
  private:
@@ -76,6 +94,19 @@ class ShParityBasis final : public Basis {
       const double* src = all.data() + kept_[i] * kMaxBatch;
       double* dst = values + i * stride;
       for (size_t k = 0; k < dirs.size(); ++k) dst[k] = sqrt2 * src[k];
+    }
+  }
+  bool separable() const override { return true; }
+  int azimuthal_order(size_t i) const override { return full_.azimuthal_order(kept_[i]); }
+  void eval_polar(size_t count, const double* t, const double* s, double* values, size_t stride) const override {
+    thread_local std::vector<double> all;
+    all.resize(std::max(all.size(), full_.size() * kMaxBatch));
+    full_.eval_polar(count, t, s, all.data(), kMaxBatch);
+    const double sqrt2 = std::sqrt(2.0);
+    for (size_t i = 0; i < kept_.size(); ++i) {
+      const double* src = all.data() + kept_[i] * kMaxBatch;
+      double* dst = values + i * stride;
+      for (size_t k = 0; k < count; ++k) dst[k] = sqrt2 * src[k];
     }
   }
 
