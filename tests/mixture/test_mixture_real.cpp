@@ -6,8 +6,13 @@
 #include <filesystem>
 
 #include "codec/encode.h"
+#include "mixture/ceres_fit.h"
 #include "mixture/kernels.h"
+#include "mixture/lsq.h"
+#include "mixture/mixture_model.h"
 #include "mixture/restarts.h"
+#include "mixture/seeding.h"
+#include "target/target.h"
 #include "mixture_test_util.h"
 
 using namespace sphc;
@@ -87,7 +92,33 @@ TEST_CASE("reduced Fig. 21: reduce-em against srbf and 3 random-init Ceres fits 
   // Different seeds start from different lobes: the fits must differ.
   CHECK(ceres->min < ceres->max);
   // The survey's claim reduce-em < median Ceres does not hold for our Ceres (exact Jacobians,
-  // per-pixel L2 objective); docs/mixture.md gives the figures. Reported, not asserted.
+  // per-pixel L2 objective, 60 LM iterations); docs/mixture.md gives the figures. Reported,
+  // not asserted. What docs/mixture.md explains it by is asserted: stopped at 10 iterations,
+  // Ceres from the same random starts is worse than reduce-em (the survey's ordering), and
+  // Ceres started from the reduce-em result is better than the median random start (the
+  // reduction is a good start; EM's likelihood objective is not the RMSE).
+  const Target target(*hdr, Domain::kSphere);
+  const FitSamples samples = samples_at_most(target, 6 * 24 * 24);
+  std::vector<double> short_runs;
+  for (uint64_t seed = 0; seed < 3; ++seed) {
+    Mixture m(KernelType::kCos, hdr->channels());
+    m.set_lobes(random_lobes(KernelType::kCos, 16, samples, seed));
+    CeresFitOptions co;
+    co.max_iterations = 10;
+    REQUIRE(fit_ceres(m, samples, co, nullptr).ok());
+    short_runs.push_back(sample_rmse(m, samples, 1));
+  }
+  std::sort(short_runs.begin(), short_runs.end());
+  EncodeOptions eo;
+  eo.spec = "mix:kernel=cos,lobes=16,fit=reduce-em";
+  auto reduced = encode_image(*hdr, eo);
+  REQUIRE(reduced.ok());
+  Mixture polished = dynamic_cast<const MixtureModel&>(*reduced->model).mixture();
+  REQUIRE(fit_ceres(polished, samples, CeresFitOptions{}, nullptr).ok());
+  const double polished_rmse = sample_rmse(polished, samples, 1);
+  INFO("ceres at 10 iterations: median " << short_runs[1] << "; reduce-em + ceres " << polished_rmse);
+  CHECK(short_runs[1] > reduce);
+  CHECK(polished_rmse < ceres->median);
   WARN("reduced Fig. 21: reduce-em " << reduce << ", srbf " << srbf << ", ceres min/median/max " << ceres->min << "/"
                                      << ceres->median << "/" << ceres->max);
 }
