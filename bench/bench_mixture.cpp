@@ -3,7 +3,8 @@
 //   bench_mixture                          Google Benchmark timings (wall and the CPU time of
 //                                          all threads, from getrusage)
 //   bench_mixture --table [--cap S] [maps...]
-//       every fitter on real maps at 256 B and 1 KB: RMSE, SSIM, bytes, wall and CPU time;
+//       every fitter on real maps at 256 B and 1 KB: RMSE, SSIM, bytes, wall and CPU time of
+//       the fit (metrics not timed);
 //       fits whose predecessor on the same map took more than S seconds are skipped
 //   bench_mixture --fig21 [--restarts R] [--cube F | --size WxH] [maps...]
 //       16 cos lobes: R random-init fits (seeds 0..R-1) of ceres, ceres-interleaved and em,
@@ -21,6 +22,7 @@
 #include <vector>
 
 #include "../tests/mixture/mixture_test_util.h"
+#include "codec/codec.h"
 #include "codec/encode.h"
 #include "core/point_sets.h"
 #include "mixture/restarts.h"
@@ -142,16 +144,24 @@ int table(int argc, char** argv) {
         eo.spec = spec;
         eo.context.budget = budget;
         eo.fit.threads = 2;
+        eo.measure = false;  // timed: the fit (and serialization) only; metrics below
         const double w0 = wall_seconds(), c0 = process_cpu_seconds();
         auto r = encode_image(img, eo);
         const double wall = wall_seconds() - w0, cpu = process_cpu_seconds() - c0;
         last_wall[spec] = wall;
-        if (!r.ok()) {
-          std::printf("| %s | %s | %zu | error: %s |\n", name.c_str(), spec.c_str(), budget, r.status().message().c_str());
+        Result<Metrics> m = Status::Invalid("not encoded");
+        if (r.ok()) {
+          auto decoded = decode_blob(r->blob);
+          if (decoded.ok()) m = compare_images(img, render_like(*decoded->model, img, 2), Domain::kSphere, 2);
+          else m = decoded.status();
+        }
+        if (!r.ok() || !m.ok()) {
+          const Status& st = !r.ok() ? r.status() : m.status();
+          std::printf("| %s | %s | %zu | error: %s |\n", name.c_str(), spec.c_str(), budget, st.message().c_str());
           continue;
         }
         std::printf("| %s | %s | %zu | %zu | %s | %.4f | %.4f | %.2f | %.2f |\n", name.c_str(), spec.c_str(), budget,
-                    r->blob.size(), r->model->describe()["lobes"].dump().c_str(), r->metrics.rmse, r->metrics.ssim, wall, cpu);
+                    r->blob.size(), r->model->describe()["lobes"].dump().c_str(), m->rmse, m->ssim, wall, cpu);
         std::fflush(stdout);
       }
     }
