@@ -5,11 +5,12 @@
 # the process and its threads) per program and band count, with the load average. cmgen's
 # --sh=N counts bands: N = 3 is its default (9 coefficients), N = 9 is 81 coefficients. sphc
 # runs without metrics (cmgen measures no error either); one extra run with the default metrics
-# shows what those cost. Then the coefficients are compared after aligning the conventions (see
-# docs/poly.md "Speed against cmgen").
+# shows what those cost, `sphc --version` the cost of starting the process. Then the
+# coefficients are compared after aligning the conventions (see docs/poly.md "Speed against cmgen").
 #
 # Usage: scripts/bench_sh_vs_cmgen.sh [build dir] [input exr] [runs] [band counts] [metrics runs]
 #   defaults: build, ../shared/data/hdr/pmndrs-city.exr, 5, "3 9", 1
+#   SPHC_BASELINE=/path/to/older/sphc adds that binary to the alternation (before/after figures).
 # Needs: cmgen (Debian libfilament-tools; for this benchmark only), oiiotool, python3.
 set -euo pipefail
 BUILD=${1:-build}
@@ -25,10 +26,10 @@ command -v cmgen >/dev/null || { echo "cmgen not found (apt-get install -y libfi
 INPUT=$WORK/input-4096x2048.exr
 oiiotool "$SOURCE" --resize 4096x2048 -d float --compression zip -o "$INPUT"
 
-python3 - "$SPHC" "$INPUT" "$WORK" "$RUNS" "$BANDS" "$METRICS_RUNS" "$(basename "$SOURCE")" <<'PY'
+python3 - "$SPHC" "$INPUT" "$WORK" "$RUNS" "$BANDS" "$METRICS_RUNS" "$(basename "$SOURCE")" "${SPHC_BASELINE:-}" <<'PY'
 import math, os, re, statistics, struct, subprocess, sys, time
 
-sphc, image, work, runs, bands_list, metrics_runs, source = sys.argv[1:8]
+sphc, image, work, runs, bands_list, metrics_runs, source, baseline = sys.argv[1:9]
 runs, metrics_runs = int(runs), int(metrics_runs)
 bands_list = [int(b) for b in bands_list.split()]
 
@@ -45,29 +46,39 @@ def run(cmd):
     return wall, usage.ru_utime + usage.ru_stime, (load + os.getloadavg()[0]) / 2
 
 def cmgen_cmd(n): return ["cmgen", "--quiet", f"--sh={n}", "--sh-window=no", f"--sh-output={work}/cmgen{n}.txt", image]
-def sphc_cmd(n, *extra): return [sphc, "encode", "-q", "-m", f"sh:bands={n}", *extra, "-o", f"{work}/sphc{n}.sphc", image]
+def sphc_cmd(n, *extra, binary=sphc, out="sphc"):
+    return [binary, "encode", "-q", "-m", f"sh:bands={n}", *extra, "-o", f"{work}/{out}{n}.sphc", image]
 
 print(f"input: 4096x2048 float EXR (zip) from {source}, {os.cpu_count()} cores, {runs} alternating runs per program")
-print(f"{'program':34} {'wall median':>11} {'(min)':>7} {'CPU median':>10} {'load':>5}")
+print(f"{'program':40} {'wall median':>11} {'(min)':>7} {'CPU median':>10} {'load':>5}")
 results = {}
 for n in bands_list:
-    rows = {"cmgen": [], "sphc": []}
+    order = [("cmgen", cmgen_cmd(n)), ("sphc", sphc_cmd(n, "--no-metrics"))]
+    labels = [("cmgen", f"cmgen --sh={n} --sh-window=no"), ("sphc", f"sphc encode -m sh:bands={n} --no-metrics")]
+    if baseline:
+        order.append(("baseline", sphc_cmd(n, "--no-metrics", binary=baseline, out="baseline")))
+        labels.append(("baseline", f"  the same, SPHC_BASELINE"))
+    rows = {name: [] for name, _ in order}
     for r in range(runs):
-        order = [("cmgen", cmgen_cmd(n)), ("sphc", sphc_cmd(n, "--no-metrics"))]
         for name, cmd in (order if r % 2 == 0 else order[::-1]):
             rows[name].append(run(cmd))
-    for name, label in (("cmgen", f"cmgen --sh={n} --sh-window=no"), ("sphc", f"sphc encode -m sh:bands={n} --no-metrics")):
+    for name, label in labels:
         walls, cpus, loads = zip(*rows[name])
         results[(name, n)] = (statistics.median(walls), statistics.median(cpus))
-        print(f"{label:34} {statistics.median(walls):10.3f}s {min(walls):6.3f}s {statistics.median(cpus):9.3f}s "
+        print(f"{label:40} {statistics.median(walls):10.3f}s {min(walls):6.3f}s {statistics.median(cpus):9.3f}s "
               f"{statistics.mean(loads):5.1f}")
     cw, cc = results[("cmgen", n)]
     sw, sc = results[("sphc", n)]
     print(f"  {n} bands: sphc / cmgen = {sw / cw:.2f} wall, {sc / cc:.2f} CPU")
+# The fixed cost of starting the process: the dynamic loader resolving the libraries.
+start = [run([sphc, "--version"]) for _ in range(runs)]
+walls, cpus, loads = zip(*start)
+print(f"{'sphc --version (process start)':40} {statistics.median(walls):10.3f}s {min(walls):6.3f}s "
+      f"{statistics.median(cpus):9.3f}s {statistics.mean(loads):5.1f}")
 for n in bands_list[-1:]:
     for _ in range(metrics_runs):
         wall, cpu, load = run(sphc_cmd(n))
-        print(f"{'sphc encode -m sh:bands=' + str(n) + ' (metrics)':34} {wall:10.3f}s {'':7} {cpu:9.3f}s {load:5.1f}")
+        print(f"{'sphc encode -m sh:bands=' + str(n) + ' (metrics)':40} {wall:10.3f}s {'':7} {cpu:9.3f}s {load:5.1f}")
 
 # Same bytes for any thread count.
 for n in bands_list:
