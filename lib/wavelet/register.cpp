@@ -8,7 +8,7 @@ int auto_wavelet_levels(const Target& target) {
   int levels = 1;
   while (levels < kMaxAutoLevels &&
          static_cast<double>(icosahedron::kFaceCount) * static_cast<double>(size_t{1} << (2 * levels)) <
-             0.5 * static_cast<double>(target.size())) {
+             2.0 * static_cast<double>(target.size())) {
     ++levels;
   }
   return levels;
