@@ -1,5 +1,7 @@
 #include "format/quantizer.h"
 
+#include <algorithm>
+
 namespace sphc::format {
 
 uint16_t code_at_most(double step) {
@@ -12,6 +14,27 @@ uint16_t code_at_most(double step) {
     else hi = mid;
   }
   return static_cast<uint16_t>(lo);
+}
+
+std::optional<uint16_t> finest_code_within(uint16_t finest, uint16_t coarsest, size_t budget,
+                                           const std::function<size_t(uint16_t code)>& size_at) {
+  if (size_at(coarsest) > budget) return std::nullopt;
+  int good = coarsest, bad = -1;
+  while (good > finest) {
+    const int next = std::max(static_cast<int>(finest), good - 256);
+    if (size_at(static_cast<uint16_t>(next)) <= budget) {
+      good = next;
+    } else {
+      bad = next;
+      break;
+    }
+  }
+  while (bad >= 0 && good - bad > 1) {
+    const int mid = bad + (good - bad) / 2;
+    if (size_at(static_cast<uint16_t>(mid)) <= budget) good = mid;
+    else bad = mid;
+  }
+  return static_cast<uint16_t>(good);
 }
 
 }  // namespace sphc::format

@@ -9,7 +9,10 @@
 #pragma once
 
 #include <cmath>
+#include <cstddef>
 #include <cstdint>
+#include <functional>
+#include <optional>
 
 namespace sphc::format {
 
@@ -29,5 +32,12 @@ inline int32_t quantize(double x, double step, double rounding = kDeadZoneRoundi
   const int32_t q = m >= kMaxQuantized ? kMaxQuantized : static_cast<int32_t>(m);
   return x < 0 ? -q : q;
 }
+
+// Rate control of every quantized payload: the finest step code in [finest, coarsest] whose
+// blob (size_at(code) bytes) fits `budget`, assuming sizes shrink as the step grows. Gallops
+// from the coarse end by octaves (256 codes), then bisects, so the costly fine steps are
+// probed only near the answer. nullopt when even `coarsest` does not fit.
+std::optional<uint16_t> finest_code_within(uint16_t finest, uint16_t coarsest, size_t budget,
+                                           const std::function<size_t(uint16_t code)>& size_at);
 
 }  // namespace sphc::format

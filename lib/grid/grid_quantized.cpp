@@ -83,18 +83,12 @@ Status GridModel::quantize_to_budget(FitSummary* summary) {
   if (context().budget == 0) {
     code = static_cast<uint16_t>(std::max(static_cast<int>(finest), static_cast<int>(coarsest) - 12 * 256));
   } else {
-    if (code_at(coarsest) > context().budget) {
+    const auto fitting = format::finest_code_within(finest, coarsest, context().budget, code_at);
+    if (!fitting) {
       return Status::Invalid(spec() + ": the budget of " + std::to_string(context().budget) +
                              " bytes does not hold even the coarsest quantized payload");
     }
-    uint32_t good = coarsest, bad = finest;
-    if (code_at(finest) <= context().budget) good = finest;
-    while (good > bad + 1) {
-      const uint32_t mid = bad + (good - bad) / 2;
-      if (code_at(static_cast<uint16_t>(mid)) <= context().budget) good = mid;
-      else bad = mid;
-    }
-    code = static_cast<uint16_t>(good);
+    code = *fitting;
   }
   code_at(code);
   step_code_ = code;

@@ -188,25 +188,19 @@ Status PolyModel::quantize_to_budget(const std::vector<double>& c) {
   };
   // An orthonormal basis makes one step for every coefficient the equal-slope choice; the
   // dead zone then drops the high bands the budget cannot afford, and the zeros cost
-  // fractions of a bit. The finest step that fits, by bisection on the monotone step code.
+  // fractions of a bit. The finest step that fits the budget.
   const uint16_t finest = static_cast<uint16_t>(std::min(65535, format::code_at_most(largest / (1 << 23)) + 1));
   const uint16_t coarsest = std::max(finest, format::code_at_most(largest / (1 - format::kDeadZoneRounding)));
   uint16_t code = coarsest;
   if (context().budget == 0) {
     code = static_cast<uint16_t>(std::max(static_cast<int>(finest), static_cast<int>(coarsest) - 16 * 256));
   } else {
-    if (code_at(coarsest) > context().budget) {
+    const auto fitting = format::finest_code_within(finest, coarsest, context().budget, code_at);
+    if (!fitting) {
       return Status::Invalid(spec() + ": the budget of " + std::to_string(context().budget) +
                              " bytes does not hold even an empty quantized payload");
     }
-    uint32_t good = coarsest, bad = finest;
-    if (code_at(finest) <= context().budget) good = finest;
-    while (good > bad + 1) {
-      const uint32_t mid = bad + (good - bad) / 2;
-      if (code_at(static_cast<uint16_t>(mid)) <= context().budget) good = mid;
-      else bad = mid;
-    }
-    code = static_cast<uint16_t>(good);
+    code = *fitting;
   }
   code_at(code);
   step_code_ = code;

@@ -285,42 +285,27 @@ Status Wavelet2dModel::fit_quantized(const std::vector<double>& coefficients, Fi
     quantize(dense, code, q);
     return encode_subbands(layout, q, classes);
   };
-  auto fits = [&](const std::vector<uint8_t>& coded) {
-    return format::blob_size(config.size(), 2 + coded.size()) <= context().budget;
+  int probes = 0;
+  auto size_at = [&](uint16_t code) {
+    ++probes;
+    return format::blob_size(config.size(), 2 + coded_at(code).size());
   };
   // Codes between the finest step that quantizes without clamping (|q| < 2^23) and the
-  // coarsest that keeps the largest coefficient; start at the coarse end and refine.
+  // coarsest that keeps the largest coefficient.
   largest = std::max(largest, 1e-30);
   const uint16_t finest = static_cast<uint16_t>(std::min(65535, format::code_at_most(largest / (1 << 23)) + 1));
-  uint16_t code = std::max(finest, format::code_at_most(largest / (1 - format::kDeadZoneRounding)));
-  int probes = 0;
-  if (context().budget == 0) {
-    // No budget: about 12 bits below the largest coefficient, close to the float fit.
-    code = static_cast<uint16_t>(std::max(static_cast<int>(finest), static_cast<int>(code) - 12 * 256));
-    coded_ = coded_at(code);
-  } else {
-    coded_ = coded_at(code);
-    ++probes;
-    if (!fits(coded_)) return Status::Invalid(spec() + ": the budget of " + std::to_string(context().budget) +
-                                              " bytes does not hold even an empty quantized payload");
-    // Gallop down by octaves to bracket the budget, then bisect on the code.
-    uint16_t good = code;
-    int bad = -1;
-    while (good > finest) {
-      const uint16_t next = static_cast<uint16_t>(std::max(static_cast<int>(finest), static_cast<int>(good) - 256));
-      ++probes;
-      if (fits(coded_at(next))) good = next;
-      else { bad = next; break; }
+  const uint16_t coarsest = std::max(finest, format::code_at_most(largest / (1 - format::kDeadZoneRounding)));
+  // No budget: about 12 bits below the largest coefficient, close to the float fit.
+  uint16_t code = static_cast<uint16_t>(std::max(static_cast<int>(finest), static_cast<int>(coarsest) - 12 * 256));
+  if (context().budget != 0) {
+    const auto fitting = format::finest_code_within(finest, coarsest, context().budget, size_at);
+    if (!fitting) {
+      return Status::Invalid(spec() + ": the budget of " + std::to_string(context().budget) +
+                             " bytes does not hold even an empty quantized payload");
     }
-    while (bad >= 0 && good - bad > 1) {
-      const uint16_t mid = static_cast<uint16_t>(bad + (good - bad) / 2);
-      ++probes;
-      if (fits(coded_at(mid))) good = mid;
-      else bad = mid;
-    }
-    code = good;
-    coded_ = coded_at(code);
+    code = *fitting;
   }
+  coded_ = coded_at(code);
   step_code_ = code;
   quantize(dense, code, quantized_);
   synthesize(dequantize(), opponent());
