@@ -20,7 +20,8 @@
 // orthogonal); RGB is first turned into the orthonormal opponent space of core/colour.h. The
 // payload is the u16 step code (format/quantizer.h) and the range-coded planes of
 // wavelet/subband_coder.h. The encoder picks the finest step whose blob fits the budget, so
-// the blob always keeps the input's full resolution and the budget decides only the precision.
+// the blob keeps the input's full resolution and the budget decides only the precision, as far
+// as the payload pays for the chart (kTexelsPerPayloadByte below).
 #include <algorithm>
 #include <bit>
 #include <cmath>
@@ -46,8 +47,22 @@ namespace {
 enum class ChartMap : uint8_t { kOcta = 0, kCube = 1, kHealpix = 2, kPolar = 3 };
 const std::vector<std::string> kMapNames = {"octa", "cube", "healpix", "polar"};
 const std::vector<std::string> kBasisNames = {"haar", "cdf53", "cdf97"};
-// Decoding allocates the dense texel grid: at most this many texels, whatever the blob says.
+// Decoding allocates the dense texel grid (and the planes of its inverse transform), so the
+// texel count is bounded whatever the blob says. Float payloads: at most 2^20 texels (their
+// coefficient count is in the payload, bounded by the bytes). Quantized payloads code a zero
+// subband in a fraction of a bit, so a tiny payload could announce any chart: they may exceed
+// 2^20 texels only as far as their payload pays for it, texels <= 2^20 + 256 * payload bytes,
+// and never 6 * 2^20 (a cube of 1024^2 faces). The 2^20 floor keeps every blob of the first
+// quantized encoders (capped at 2^20) decodable; the encoder obeys the same rule.
 constexpr size_t kMaxTexels = size_t{1} << 20;
+constexpr size_t kMaxQuantizedTexels = size_t{6} << 20;
+constexpr size_t kTexelsPerPayloadByte = 256;
+size_t quantized_texel_limit(size_t payload_bytes) {
+  return std::min(kMaxQuantizedTexels, kMaxTexels + kTexelsPerPayloadByte * std::min(payload_bytes, kMaxQuantizedTexels));
+}
+size_t texel_limit(Precision precision) {
+  return precision == Precision::kQuantized ? kMaxQuantizedTexels : kMaxTexels;
+}
 
 int chart_count(ChartMap map) {
   switch (map) {
@@ -65,8 +80,11 @@ class Wavelet2dModel final : public Model {
       : Model(context), map_(map), basis_(basis), size_(size) {}
 
   ModelKind kind() const override { return ModelKind::kWavelet2d; }
-  // Version 2 added the polar map; other maps still write version 1 for older decoders.
-  uint8_t model_version() const override { return map_ == ChartMap::kPolar ? 2 : 1; }
+  // Version 2 added the polar map, version 3 quantized charts beyond 2^20 texels; a blob
+  // writes the lowest version that decodes it, for older decoders.
+  uint8_t model_version() const override {
+    return coefficient_count() > kMaxTexels ? 3 : map_ == ChartMap::kPolar ? 2 : 1;
+  }
   std::string spec() const override {
     return "wavelet2d:map=" + kMapNames[static_cast<int>(map_)] + ",basis=" + std::string(to_string(basis_)) +
            (size_ == 0 ? "" : ",size=" + std::to_string(size_));
@@ -134,6 +152,8 @@ class Wavelet2dModel final : public Model {
   void quantize(const std::vector<double>& planes, uint16_t code, std::vector<int32_t>& out) const;
   std::vector<double> dequantize() const;
   Status fit_quantized(const std::vector<double>& coefficients, FitSummary* summary);
+  // fit at the resolved size_.
+  Status fit_charts(const Target& target, const FitOptions& options, FitSummary* summary);
 
   ChartMap map_;
   WaveletBasis basis_;
@@ -322,13 +342,34 @@ Status Wavelet2dModel::fit_quantized(const std::vector<double>& coefficients, Fi
 
 Status Wavelet2dModel::fit(const Target& target, const FitOptions& options, FitSummary* summary) {
   if (target.channels() != channels()) return Status::Invalid("target has a different channel count than the model");
-  if (size_ == 0) {
-    // The finest chart grid with no more texels than samples (the input's resolution).
-    size_ = 1;
-    while (static_cast<size_t>(chart_count(map_)) * (2 * size_) * (2 * size_) <= std::min(target.size(), kMaxTexels)) {
-      size_ *= 2;
+  if (size_ != 0) {
+    SPHC_RETURN_IF_ERROR(fit_charts(target, options, summary));
+    if (quantized() && coefficient_count() > quantized_texel_limit(2 + coded_.size())) {
+      return Status::Invalid(spec() + ": " + std::to_string(coefficient_count()) + " texels need a payload of at least " +
+                             std::to_string((coefficient_count() - kMaxTexels + kTexelsPerPayloadByte - 1) / kTexelsPerPayloadByte) +
+                             " bytes (" + std::to_string(kTexelsPerPayloadByte) + " texels per byte beyond 2^20); this one has " +
+                             std::to_string(2 + coded_.size()));
     }
+    return Status::Ok();
   }
+  // The finest chart grid with no more texels than samples (the input's resolution), within
+  // the texels the budget can pay for (quantized: the payload is at most the budget).
+  const size_t limit = std::min(target.size(), quantized() ? quantized_texel_limit(context().budget == 0 ? kMaxQuantizedTexels
+                                                                                                          : context().budget)
+                                                           : kMaxTexels);
+  size_ = 1;
+  while (size_ < 1024 && static_cast<size_t>(chart_count(map_)) * (2 * size_) * (2 * size_) <= limit) size_ *= 2;
+  for (;;) {
+    SPHC_RETURN_IF_ERROR(fit_charts(target, options, summary));
+    // The finest step that fits may leave the payload well below the budget: then the next
+    // smaller chart, as a decoder would refuse this one.
+    if (!quantized() || size_ == 1 || coefficient_count() <= quantized_texel_limit(2 + coded_.size())) return Status::Ok();
+    size_ /= 2;
+    if (summary) *summary = FitSummary{};
+  }
+}
+
+Status Wavelet2dModel::fit_charts(const Target& target, const FitOptions& options, FitSummary* summary) {
   auto grid = make_grid();
   if (!grid.ok()) return grid.status();
   grid_ = std::move(grid.value());
@@ -400,6 +441,14 @@ Status Wavelet2dModel::fit(const Target& target, const FitOptions& options, FitS
 
 Status Wavelet2dModel::read_payload(format::ByteReader& r) {
   if (quantized()) {
+    // Before anything is allocated: does the payload pay for the chart (kTexelsPerPayloadByte)?
+    const size_t payload_bytes = r.remaining();
+    if (coefficient_count() > quantized_texel_limit(payload_bytes)) {
+      return Status::Corrupt("wavelet2d: " + std::to_string(coefficient_count()) + " texels in a quantized payload of " +
+                             std::to_string(payload_bytes) + " bytes (at most 2^20 + " +
+                             std::to_string(kTexelsPerPayloadByte) + " per payload byte: " +
+                             std::to_string(quantized_texel_limit(payload_bytes)) + ")");
+    }
     step_code_ = r.u16();
     if (!r.ok()) return r.status();
     const auto bytes = r.take(r.remaining());
@@ -475,9 +524,10 @@ ModelFamily wavelet2d_family() {
       if (!std::has_single_bit(static_cast<unsigned>(*size))) {
         return Status::Invalid("wavelet2d: size " + std::to_string(*size) + " is not a power of two");
       }
-      if (static_cast<size_t>(chart_count(m)) * (*size) * (*size) > kMaxTexels) {
+      if (static_cast<size_t>(chart_count(m)) * (*size) * (*size) > texel_limit(context.precision)) {
         return Status::Invalid("wavelet2d: size " + std::to_string(*size) + " gives more than " +
-                               std::to_string(kMaxTexels) + " texels");
+                               std::to_string(texel_limit(context.precision)) + " texels" +
+                               (context.precision == Precision::kQuantized ? "" : " (quantized storage allows more)"));
       }
     }
     return std::unique_ptr<Model>(std::make_unique<Wavelet2dModel>(context, m, b, size ? static_cast<int>(*size) : 0));
@@ -491,9 +541,10 @@ ModelFamily wavelet2d_family() {
     }
     if (basis > 2) return Status::Corrupt("wavelet2d: basis " + std::to_string(basis) + " is not 0, 1 or 2");
     if (size < 1 || size > 1024 || !std::has_single_bit(size) ||
-        static_cast<size_t>(chart_count(static_cast<ChartMap>(map))) * size * size > kMaxTexels) {
-      return Status::Corrupt("wavelet2d: chart size " + std::to_string(size) +
-                             " is not a power of two with at most 2^20 texels in all charts");
+        static_cast<size_t>(chart_count(static_cast<ChartMap>(map))) * size * size > texel_limit(context.precision)) {
+      return Status::Corrupt("wavelet2d: chart size " + std::to_string(size) + " is not a power of two with at most " +
+                             std::string(context.precision == Precision::kQuantized ? "6 * 2^20" : "2^20") +
+                             " texels in all charts");
     }
     return std::unique_ptr<Model>(std::make_unique<Wavelet2dModel>(context, static_cast<ChartMap>(map),
                                                                    static_cast<WaveletBasis>(basis), static_cast<int>(size)));
