@@ -7,14 +7,19 @@
 // a cell's mean is the solid-angle-weighted mean of its samples, or the target's lookup at
 // the cell's centre when no sample falls in it; means and deltas go up the tree by Eq. 4; the
 // budget keeps the rate-distortion-best subtree (DenseTree::prune_to_budget).
+// Precision q: the complete analysis tree, quantized and zerotree-coded (wavelet/quantized_tree.h):
+// the u16 step code, then the range-coded stream to the end of the payload.
 #include <algorithm>
 #include <cmath>
 
 #include "core/parallel.h"
+#include "core/sphere.h"
 #include "format/blob.h"
+#include "format/quantizer.h"
 #include "wavelet/coefficient_tree.h"
 #include "wavelet/haar_split.h"
 #include "wavelet/icosahedron.h"
+#include "wavelet/quantized_tree.h"
 #include "wavelet/wavelet_families.h"
 
 namespace sphc {
@@ -37,11 +42,25 @@ class HaarWaveletModel final : public Model {
   void write_config(format::ByteWriter& w) const override { w.varint(static_cast<uint64_t>(levels_)); }
 
   void write_payload(format::ByteWriter& w) const override {
+    if (quantized()) {
+      w.u16(code_.step_code);
+      w.append(code_.bytes);
+      return;
+    }
     for (float v : lambda_) w.value(v, context().precision);
     tree_.write(w, context().precision);
   }
 
   Status read_payload(format::ByteReader& r) override {
+    if (quantized()) {
+      code_.step_code = r.u16();
+      if (!r.ok()) return r.status();
+      const auto bytes = r.take(r.remaining());
+      code_.bytes.assign(bytes.begin(), bytes.end());
+      SPHC_RETURN_IF_ERROR(decode_quantized_tree(shape(), code_, 2 + bytes.size(), lambda_, tree_));
+      prepare_synthesis();
+      return Status::Ok();
+    }
     for (float& v : lambda_) {
       v = r.value(context().precision);
       if (r.ok() && !std::isfinite(v)) return Status::Corrupt("haar: a face mean is not finite");
@@ -76,17 +95,23 @@ class HaarWaveletModel final : public Model {
   }
 
   nlohmann::json describe() const override {
-    return {{"levels", levels_}, {"nodes", tree_.node_count()}, {"coefficients", 3 * tree_.node_count() + kFaces},
-            {"area_weighted", true}};
+    nlohmann::json j{{"levels", levels_}, {"nodes", tree_.node_count()}, {"coefficients", 3 * tree_.node_count() + kFaces},
+                     {"area_weighted", true}};
+    if (quantized()) j["step"] = format::step_from_code(code_.step_code);
+    return j;
   }
 
  private:
+  bool quantized() const { return context().precision == Precision::kQuantized; }
+  QuantizedTreeShape shape() const { return {levels_, channels(), haar_tree_basis(levels_)}; }
+
   // Per node, the 3 x 4 synthesis weights of its split (from the exact child solid angles).
   void prepare_synthesis();
 
   int levels_;  // 0 until resolved by fit (auto) or given
   std::vector<float> lambda_;
   CoefficientTree tree_;
+  QuantizedTreeCode code_;  // quantized: what the payload stores
   std::vector<float> synthesis_;
 };
 
@@ -194,6 +219,26 @@ Status HaarWaveletModel::fit(const Target& target, const FitOptions& options, Fi
     for (int k = 0; k < ch; ++k) lambda_[f * ch + k] = static_cast<float>(mean[k]);
   });
   const size_t budget = context().budget;
+  if (quantized()) {
+    format::ByteWriter config;
+    write_config(config);
+    auto code = encode_quantized_tree(shape(), lambda_, dense, budget,
+                                      [&](size_t payload) { return format::blob_size(config.size(), payload); });
+    if (!code.ok()) return Status::Invalid(spec() + ": " + code.status().message());
+    code_ = std::move(code.value());
+    // The model is what the blob decodes to.
+    SPHC_RETURN_IF_ERROR(decode_quantized_tree(shape(), code_, 2 + code_.bytes.size(), lambda_, tree_));
+    prepare_synthesis();
+    if (summary) {
+      summary->method = "Haar analysis (area-weighted) + quantization (zerotree, range coded)";
+      summary->termination = "converged";
+      summary->notes.push_back("levels " + std::to_string(levels_) + ", step " +
+                               std::to_string(format::step_from_code(code_.step_code)) + ", " +
+                               std::to_string(tree_.node_count()) + " of " + std::to_string(dense.node_count()) +
+                               " nodes on the paths to nonzero values");
+    }
+    return Status::Ok();
+  }
   if (budget == 0) {
     tree_ = dense.keep_all();
   } else {
@@ -221,6 +266,16 @@ Status HaarWaveletModel::fit(const Target& target, const FitOptions& options, Fi
 
 }  // namespace
 
+TreeBasis haar_tree_basis(int levels) {
+  // Orthonormal (haar_split.h): a unit mean-normalized value of a cell of area A adds exactly
+  // A of squared L2 error; per level the mean cell area 4 pi / (20 4^l).
+  TreeBasis b;
+  b.top_count = kFaces;
+  b.top_energy = 4 * kPi / kFaces;
+  for (int l = 0; l < levels; ++l) b.delta_energy.push_back(4 * kPi / kFaces / std::ldexp(1.0, 2 * l));
+  return b;
+}
+
 ModelFamily haar_family() {
   ModelFamily f;
   f.name = "haar";
@@ -229,6 +284,7 @@ ModelFamily haar_family() {
   f.section = "3.8";
   f.params = {{"levels", "finest split level of the analysis (default: from the input's resolution)", "", {}}};
   f.domains = {Domain::kSphere};
+  f.quantized = true;
   f.create = [](ModelParams& params, const ModelContext& context) -> Result<std::unique_ptr<Model>> {
     const auto levels = params.get_int("levels", 1, kMaxFitLevels);
     if (params.has("levels") && !levels) return Status::Invalid("haar: bad levels");

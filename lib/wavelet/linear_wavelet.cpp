@@ -10,14 +10,19 @@
 // with the children's deltas. The budget keeps the rate-distortion-best subtree, with the
 // gain of a node estimated as (A / 8) sum delta^2: the squared norm of the hat at M_i inside
 // a cell of area A (three children of area A/4, integral of a hat squared = area / 6 each).
+// Precision q: the complete analysis tree, quantized and zerotree-coded (wavelet/quantized_tree.h):
+// the u16 step code, then the range-coded stream to the end of the payload.
 #include <algorithm>
 #include <cmath>
 
 #include "core/parallel.h"
+#include "core/sphere.h"
 #include "format/blob.h"
+#include "format/quantizer.h"
 #include "wavelet/coefficient_tree.h"
 #include "wavelet/icosahedron.h"
 #include "wavelet/linear_lifting.h"
+#include "wavelet/quantized_tree.h"
 #include "wavelet/wavelet_families.h"
 
 namespace sphc {
@@ -45,10 +50,22 @@ class LinearWaveletModel final : public Model {
     w.u8(lift_ ? 1 : 0);
   }
   void write_payload(format::ByteWriter& w) const override {
+    if (quantized()) {
+      w.u16(code_.step_code);
+      w.append(code_.bytes);
+      return;
+    }
     for (float v : lambda_) w.value(v, context().precision);
     tree_.write(w, context().precision);
   }
   Status read_payload(format::ByteReader& r) override {
+    if (quantized()) {
+      code_.step_code = r.u16();
+      if (!r.ok()) return r.status();
+      const auto bytes = r.take(r.remaining());
+      code_.bytes.assign(bytes.begin(), bytes.end());
+      return decode_quantized_tree(shape(), code_, 2 + bytes.size(), lambda_, tree_);
+    }
     for (float& v : lambda_) {
       v = r.value(context().precision);
       if (r.ok() && !std::isfinite(v)) return Status::Corrupt("wavelet-linear: a vertex value is not finite");
@@ -61,15 +78,21 @@ class LinearWaveletModel final : public Model {
   void eval(const Vec3& d, float* out) const override;
 
   nlohmann::json describe() const override {
-    return {{"levels", levels_}, {"lift", lift_}, {"nodes", tree_.node_count()},
-            {"coefficients", 3 * tree_.node_count() + kVertices}};
+    nlohmann::json j{{"levels", levels_}, {"lift", lift_}, {"nodes", tree_.node_count()},
+                     {"coefficients", 3 * tree_.node_count() + kVertices}};
+    if (quantized()) j["step"] = format::step_from_code(code_.step_code);
+    return j;
   }
 
  private:
+  bool quantized() const { return context().precision == Precision::kQuantized; }
+  QuantizedTreeShape shape() const { return {levels_, channels(), linear_tree_basis(levels_, lift_)}; }
+
   int levels_;
   bool lift_;
   std::vector<float> lambda_;
   CoefficientTree tree_;
+  QuantizedTreeCode code_;  // quantized: what the payload stores
 };
 
 void LinearWaveletModel::eval(const Vec3& d, float* out) const {
@@ -161,7 +184,14 @@ struct LinearAnalysis {
 Status LinearWaveletModel::fit(const Target& target, const FitOptions& options, FitSummary* summary) {
   if (target.channels() != channels()) return Status::Invalid("target has a different channel count than the model");
   if (target.size() == 0) return Status::Invalid("the target has no samples in the domain");
-  if (levels_ == 0) levels_ = auto_wavelet_levels(target);
+  // Quantized: one level deeper than the float default. The interpolating analysis leaves an
+  // error floor at sharp peaks set by the finest vertex spacing (blender-sunrise: RMSE 22.2 at
+  // 8 levels at any budget, 14.1 at 9), and the zerotree coder pays almost nothing for the
+  // zero subtrees a deeper tree adds (docs/wavelets.md). Not so for haar, whose cells finer
+  // than the pixels hold only interpolation detail that costs bits (measured worse at +1).
+  if (levels_ == 0) {
+    levels_ = quantized() ? std::min(kMaxFitLevels, auto_wavelet_levels(target) + 1) : auto_wavelet_levels(target);
+  }
   const int ch = channels();
   std::vector<double> vertex(static_cast<size_t>(kVertices) * ch);
   for (int v = 0; v < kVertices; ++v) {
@@ -179,6 +209,26 @@ Status LinearWaveletModel::fit(const Target& target, const FitOptions& options, 
     analysis.run(static_cast<int>(f), 0, 0, icosahedron::face_triangle(static_cast<int>(f)), &vertex[face[0] * ch],
                  &vertex[face[1] * ch], &vertex[face[2] * ch]);
   });
+  if (quantized()) {
+    format::ByteWriter config;
+    write_config(config);
+    auto code = encode_quantized_tree(shape(), lambda_, dense, context().budget,
+                                      [&](size_t payload) { return format::blob_size(config.size(), payload); });
+    if (!code.ok()) return Status::Invalid(spec() + ": " + code.status().message());
+    code_ = std::move(code.value());
+    // The model is what the blob decodes to.
+    SPHC_RETURN_IF_ERROR(decode_quantized_tree(shape(), code_, 2 + code_.bytes.size(), lambda_, tree_));
+    if (summary) {
+      summary->method = std::string("linear vertex wavelet analysis") + (lift_ ? " with lifting" : "") +
+                        " + quantization (zerotree, range coded)";
+      summary->termination = "converged";
+      summary->notes.push_back("levels " + std::to_string(levels_) + ", step " +
+                               std::to_string(format::step_from_code(code_.step_code)) + ", " +
+                               std::to_string(tree_.node_count()) + " of " + std::to_string(dense.node_count()) +
+                               " nodes on the paths to nonzero values");
+    }
+    return Status::Ok();
+  }
   if (context().budget == 0) {
     tree_ = dense.keep_all();
   } else {
@@ -203,6 +253,19 @@ Status LinearWaveletModel::fit(const Target& target, const FitOptions& options, 
 
 }  // namespace
 
+TreeBasis linear_tree_basis(int levels, bool lift) {
+  // A vertex value is a hat over its 5 level-0 faces (area A0 = 4 pi / 20 each, a hat squared
+  // integrates to A / 6 per triangle); a delta of a cell of area A is the hat of its edge
+  // midpoint over 3 children of area A / 4: A / 8 (planar values; tests measure them).
+  (void)lift;
+  TreeBasis b;
+  b.top_count = kVertices;
+  const double a0 = 4 * kPi / kFaces;
+  b.top_energy = 5 * a0 / 6;
+  for (int l = 0; l < levels; ++l) b.delta_energy.push_back(a0 / std::ldexp(1.0, 2 * l) / 8);
+  return b;
+}
+
 ModelFamily linear_wavelet_family() {
   ModelFamily f;
   f.name = "wavelet-linear";
@@ -212,6 +275,7 @@ ModelFamily linear_wavelet_family() {
   f.params = {{"levels", "finest split level of the analysis (default: from the input's resolution)", "", {}},
               {"lift", "1: lifted basis (Eq. 7), 0: plain interpolating basis", "1", {"0", "1"}}};
   f.domains = {Domain::kSphere};
+  f.quantized = true;
   f.create = [](ModelParams& params, const ModelContext& context) -> Result<std::unique_ptr<Model>> {
     const auto levels = params.get_int("levels", 1, kMaxFitLevels);
     if (params.has("levels") && !levels) return Status::Invalid("wavelet-linear: bad levels");

@@ -181,9 +181,18 @@ TEST_CASE("wavelet2d q: hostile payloads are refused or decode to finite values"
 TEST_CASE("families without a quantized form refuse precision q by name", "[wavelet][quantized]") {
   ModelContext context;
   context.precision = Precision::kQuantized;
-  auto model = Registry::instance().create("haar", context);
-  REQUIRE_FALSE(model.ok());
-  CHECK(model.status().message().find("no quantized form") != std::string::npos);
+  context.budget = 4096;
+  for (const ModelFamily& family : Registry::instance().families()) {
+    if (family.domains.front() != Domain::kSphere) continue;
+    auto model = Registry::instance().create(family.name, context);
+    INFO(family.name << ": " << (model.ok() ? "accepted" : model.status().message()));
+    if (family.quantized) {
+      CHECK(model.ok());
+    } else {
+      REQUIRE_FALSE(model.ok());
+      CHECK(model.status().message().find("no quantized form") != std::string::npos);
+    }
+  }
 }
 
 }  // namespace sphc
