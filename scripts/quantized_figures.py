@@ -4,15 +4,16 @@
 Runs `sphc eval` once per precision on the given maps and prints a markdown table of the
 geometric-mean RMSE and SSIM per model and budget, and the bytes q needs to reach the f32
 form's error (issue 8: at most half). Usage:
-  scripts/quantized_figures.py [--sphc build/cli/sphc] [--budgets 512,1024,4096] MAP...
+  scripts/quantized_figures.py [--sphc build/cli/sphc] [--budgets 512,1024,4096] [-m MODEL ...] MAP...
+(-m, repeatable, replaces the default model list.)
 """
 import argparse, json, math, os, subprocess, sys, tempfile
 
-MODELS = ["sh", "cube", "healpix", "icosa", "wavelet2d:map=cube", "wavelet2d:map=polar"]
+MODELS = ["sh", "cube", "healpix", "icosa", "wavelet2d:map=cube", "wavelet2d:map=polar", "haar", "wavelet-linear"]
 
-def sweep(sphc, maps, budgets, precision, out):
+def sweep(sphc, maps, budgets, precision, out, models):
     cmd = [sphc, "eval", *maps, "-b", budgets, "--precision", precision, "--json", out, "-j", "2", "-q"]
-    for m in MODELS:
+    for m in models:
         cmd += ["-m", m]
     subprocess.run(cmd, check=False)
     return json.load(open(out))
@@ -25,20 +26,22 @@ def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("--sphc", default="build/cli/sphc")
     ap.add_argument("--budgets", default="256,512,1024,2048,4096,8192")
+    ap.add_argument("-m", "--model", action="append", help="model spec (repeatable; default: every family with a q form)")
     ap.add_argument("maps", nargs="+")
     a = ap.parse_args()
+    models = a.model or MODELS
     tmp = tempfile.mkdtemp()
     rows = {}
     for p in ("f32", "q"):
         print(f"sweeping {p} ...", file=sys.stderr)
-        for r in sweep(a.sphc, a.maps, a.budgets, p, os.path.join(tmp, p + ".json"))["rows"]:
+        for r in sweep(a.sphc, a.maps, a.budgets, p, os.path.join(tmp, p + ".json"), models)["rows"]:
             if "rmse" not in r:
                 continue
             rows.setdefault((p, r["spec"], r["budget"]), []).append(r)
     budgets = [int(b) for b in a.budgets.split(",")]
     print("| model | budget | f32 rmse | f32 ssim | q rmse | q ssim | q bytes for the f32 rmse |")
     print("|---|---|---|---|---|---|---|")
-    for m in MODELS:
+    for m in models:
         for b in budgets:
             f = rows.get(("f32", m, b)); q = rows.get(("q", m, b))
             if not f or not q:
