@@ -37,6 +37,7 @@ struct EncodeCommandOptions {
   std::optional<double> max_rmse, min_ssim;
   size_t max_bytes = 0;
   std::vector<std::string> candidate_lists;
+  bool exhaustive = false;
   bool model_given = false;  // -m on the command line (not the default)
   bool selecting() const { return model == "auto" || max_rmse || min_ssim || max_bytes > 0; }
 };
@@ -75,7 +76,7 @@ nlohmann::json selection_json(const eval::Selection& s) {
   nlohmann::json target = {{"max_bytes", s.target.max_bytes}};
   target["max_rmse"] = s.target.max_rmse ? nlohmann::json(*s.target.max_rmse) : nlohmann::json(nullptr);
   target["min_ssim"] = s.target.min_ssim ? nlohmann::json(*s.target.min_ssim) : nlohmann::json(nullptr);
-  nlohmann::json j = {{"mode", s.mode}, {"target", target}, {"fits", s.fits}};
+  nlohmann::json j = {{"mode", s.mode}, {"target", target}, {"fits", s.fits}, {"screen_fits", s.screen_fits}};
   j["chosen"] = {{"candidate", s.chosen_candidate}, {"model", s.chosen.spec}, {"bytes", s.chosen.blob.size()}};
   j["chosen"].update(metrics_json(s.chosen.metrics));
   j["candidates"] = nlohmann::json::array();
@@ -86,6 +87,8 @@ nlohmann::json selection_json(const eval::Selection& s) {
       c["bytes"] = r.bytes;
       c.update(metrics_json(r.metrics));
     }
+    if (r.screen_fits > 0) c["screen_fits"] = r.screen_fits;
+    if (r.screen_rmse) c["screen_rmse"] = *r.screen_rmse;
     if (!r.reason.empty()) c["reason"] = r.reason;
     j["candidates"].push_back(c);
   }
@@ -95,8 +98,8 @@ nlohmann::json selection_json(const eval::Selection& s) {
 std::vector<std::string> selection_lines(const eval::Selection& s) {
   std::vector<std::string> lines;
   char buf[256];
-  std::snprintf(buf, sizeof buf, "  chose %s (%s) of %zu candidates, %d fits", s.chosen_candidate.c_str(), s.mode.c_str(),
-                s.ranking.size(), s.fits);
+  std::snprintf(buf, sizeof buf, "  chose %s (%s) of %zu candidates, %d fits, %d screening fits on coarse copies",
+                s.chosen_candidate.c_str(), s.mode.c_str(), s.ranking.size(), s.fits, s.screen_fits);
   lines.push_back(buf);
   for (size_t i = 0; i < s.ranking.size(); ++i) {
     const eval::CandidateReport& r = s.ranking[i];
@@ -179,6 +182,7 @@ Row encode_one(const std::string& input, const std::string& output, const Encode
     if (select.candidates.empty() && o.model_given && o.model != "auto") select.candidates = {o.model};
     select.context = encode.context;
     select.fit = encode.fit;
+    select.exhaustive = o.exhaustive;
     select.explain = [&input](const std::string& m) { spdlog::debug("{}: auto: {}", input, m); };
     auto selection = eval::select_model(image->image, select);
     if (!selection.ok()) {
@@ -332,6 +336,8 @@ Command add_encode_command(CLI::App& app, const GlobalOptions&) {
                   "auto-selection candidates, a comma list of specs (default: every registered family)")
       ->expected(1)
       ->multi_option_policy(CLI::MultiOptionPolicy::TakeAll);
+  sub->add_flag("--exhaustive", o->exhaustive,
+                "auto-selection: fit every candidate in full, no screening on coarse copies (slower, for checking)");
   CLI::Option* model_option = sub->get_option("-m");
   o->image.add_to(*sub);
   return {sub, [o, model_option] {

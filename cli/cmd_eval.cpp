@@ -5,6 +5,8 @@
 // expected gap of a sweep, reported as "skipped") and no baseline regression; 1 a row failed
 // (unreadable input, fit or measurement error; the sweep still completes every other row) or
 // --baseline found a regression; 2 usage errors (bad flag, spec, budget list) before any work.
+// A row stopped by --row-timeout is reported as "timeout" and is no failure: the cap is the
+// user's choice, like a budget below a model's smallest size.
 //
 // --merge REPORT (repeatable) adds the rows of earlier reports to this sweep's before the summary,
 // plots and JSON are made; with --merge, inputs, -m and -b are optional (a sweep whose models
@@ -42,6 +44,7 @@ struct EvalCommandOptions {
   int threads = 0;
   int restarts = 1;
   int lookup_directions = 4096;
+  double row_timeout = 0;
   ImageInputOptions image;
 };
 
@@ -128,6 +131,7 @@ int run_eval(const EvalCommandOptions& o) {
   options.jobs = o.jobs;
   options.threads = o.threads;
   options.lookup_directions = o.lookup_directions;
+  options.row_timeout_s = o.row_timeout;
   if (const Status valid = eval::validate(options); sweeping && !valid.ok()) {
     spdlog::error("{}", valid.message());
     return kExitUsage;
@@ -160,6 +164,8 @@ int run_eval(const EvalCommandOptions& o) {
     progress.clear();
     if (row.status == eval::RowStatus::kFailed) {
       spdlog::error("{} {} -b {}: {}", row.input, row.spec, row.budget, row.error);
+    } else if (row.status == eval::RowStatus::kTimedOut) {
+      spdlog::warn("{} {} -b {}: {}", row.input, row.spec, row.budget, row.error);
     } else if (row.status == eval::RowStatus::kSkipped) {
       spdlog::debug("{} {} -b {}: skipped: {}", row.input, row.spec, row.budget, row.error);
     } else {
@@ -202,15 +208,18 @@ int run_eval(const EvalCommandOptions& o) {
   const bool stdout_taken = o.json == "-" || o.csv == "-" || o.plot == "-";
   if (!stdout_taken && o.json.empty() && o.csv.empty() && o.plot.empty()) print_summary_table(summary);
 
-  size_t ok = 0, skipped = 0, failed = 0;
+  size_t ok = 0, skipped = 0, failed = 0, timed_out = 0;
   for (const auto& r : rows) {
     if (r.status == eval::RowStatus::kOk) ++ok;
     else if (r.status == eval::RowStatus::kSkipped) ++skipped;
+    else if (r.status == eval::RowStatus::kTimedOut) ++timed_out;
     else ++failed;
   }
   const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-  spdlog::info("evaluated {} rows: {} ok, {} skipped (budget below the model's smallest size), {} failed, in {}",
-               rows.size(), ok, skipped, failed, human_seconds(seconds));
+  spdlog::info("evaluated {} rows: {} ok, {} skipped (budget below the model's smallest size), {} failed{}, in {}",
+               rows.size(), ok, skipped, failed,
+               timed_out ? ", " + std::to_string(timed_out) + " timed out (--row-timeout)" : std::string(),
+               human_seconds(seconds));
   if (failed) code = kExitFailed;
 
   if (!o.baseline.empty()) {
@@ -268,6 +277,11 @@ Command add_eval_command(CLI::App& app, const GlobalOptions&) {
   sub->add_option("--lookup-directions", o->lookup_directions, "random directions timed for lookup_ns")
       ->capture_default_str()
       ->check(CLI::Range(1, 1 << 24));
+  sub->add_option("--row-timeout", o->row_timeout,
+                  "stop a row after S seconds of wall time and report it as timed out (each row then runs in a child "
+                  "process; 0: no cap)")
+      ->capture_default_str()
+      ->check(CLI::NonNegativeNumber);
   o->image.add_to(*sub);
   return {sub, [o] { return run_eval(*o); }};
 }

@@ -3,9 +3,11 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <deque>
 #include <map>
 #include <memory>
 
+#include "image/downsample.h"
 #include "model/registry.h"
 #include "target/target.h"
 
@@ -36,6 +38,53 @@ struct Fit {
   size_t bytes = 0;
   bool meets = false;
   std::shared_ptr<EncodeResult> result;
+};
+
+std::string format_g(double v) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.4g", v);
+  return buf;
+}
+
+// The coarse copies of the input, halved on demand (image/downsample.h).
+class ScreenCopies {
+ public:
+  explicit ScreenCopies(const SphericalImage& image) : full_(image) {}
+
+  // The coarsest copy that keeps kScreenTexelsPerByte texels per byte of `budget`; null when
+  // not even one halving keeps that many (the full image is then the cheapest honest fit).
+  const SphericalImage* for_budget(size_t budget) {
+    const size_t needed = kScreenTexelsPerByte * budget;
+    const SphericalImage* chosen = nullptr;
+    for (size_t level = 0;; ++level) {
+      if (level == copies_.size()) {
+        const SphericalImage& finer = level == 0 ? full_ : copies_.back();
+        if (finer.pixel_count() / 4 < needed) break;
+        auto half = halve_resolution(finer);
+        if (!half) break;
+        copies_.push_back(std::move(*half));
+      }
+      if (copies_[level].pixel_count() < needed) break;
+      chosen = &copies_[level];
+    }
+    return chosen;
+  }
+
+  size_t full_texels() const { return full_.pixel_count(); }
+
+ private:
+  const SphericalImage& full_;
+  std::deque<SphericalImage> copies_;  // stable addresses; copies_[k] is 2^(k+1) times coarser per axis
+};
+
+// A fit on a coarse copy: its RMSE and whether it bounds the full fit's RMSE from below.
+struct Screen {
+  double rmse = 0;
+  size_t bytes = 0;
+  bool bounds = false;  // the configuration is the one the full input gets
+  std::string copy;     // "256x128 (1/16 of the texels)"
+  std::string model;    // resolved spec on the copy
+  double lower_bound() const { return (1 - kScreenMargin) * rmse; }
 };
 
 // The search state of one candidate spec.
@@ -81,6 +130,42 @@ class CandidateSearch {
     return builds;
   }
 
+  // Fits on `copy` at `budget` (see "Screening" in auto_select.h).
+  Result<Screen> screen_at(size_t budget, const SphericalImage& copy, size_t full_texels) {
+    ModelContext context = context_;
+    context.budget = budget;
+    context.channels = image_.channels();
+    auto unfitted = Registry::instance().create(model_spec_, context);
+    if (!unfitted.ok()) return unfitted.status();
+    EncodeOptions encode;
+    encode.spec = model_spec_;
+    encode.context = context_;
+    encode.context.budget = budget;
+    encode.fit = options_.fit;
+    encode.measure = true;
+    auto result = encode_image(copy, encode);
+    ++screen_fits_;
+    if (!result.ok()) return result.status();
+    Screen sc;
+    sc.rmse = result->metrics.rmse;
+    sc.bytes = result->blob.size();
+    sc.model = result->spec;
+    sc.bounds = result->spec == unfitted.value()->spec();
+    char buf[96];
+    std::snprintf(buf, sizeof buf, "%dx%d%s (1/%zu of the texels)", copy.width(), copy.height(),
+                  copy.geometry() == ImageGeometry::kCube ? "x6" : "", full_texels / std::max<size_t>(1, copy.pixel_count()));
+    sc.copy = buf;
+    screen_rmse_ = sc.rmse;
+    explain(spec_ + " screened at budget " + std::to_string(budget) + " on a " + sc.copy + " copy: " + sc.model + ", " +
+            std::to_string(sc.bytes) + " bytes, rmse " + format_g(sc.rmse) +
+            (sc.bounds ? ", full-size rmse >= " + format_g(sc.lower_bound())
+                       : ", no bound (the configuration depends on the input's resolution: " + unfitted.value()->spec() + " before the fit)"));
+    return sc;
+  }
+  int screen_fits() const { return screen_fits_; }
+  bool quantized() const { return context_.precision == Precision::kQuantized; }
+  const std::optional<double>& screen_rmse() const { return screen_rmse_; }
+
   Result<Fit> fit_at(size_t budget) {
     EncodeOptions encode;
     encode.spec = model_spec_;
@@ -113,15 +198,21 @@ class CandidateSearch {
   std::string model_spec_;  // without it
   ModelContext context_;    // the options' context with the candidate's precision
   int fits_ = 0;
+  int screen_fits_ = 0;
+  std::optional<double> screen_rmse_;
 };
 
 CandidateReport report_of(const std::string& candidate, CandidateOutcome outcome, const Fit* fit, int fits,
-                          std::string reason) {
+                          std::string reason, const CandidateSearch* search = nullptr) {
   CandidateReport r;
   r.candidate = candidate;
   r.outcome = outcome;
   r.fits = fits;
   r.reason = std::move(reason);
+  if (search) {
+    r.screen_fits = search->screen_fits();
+    r.screen_rmse = search->screen_rmse();
+  }
   if (fit && fit->result) {
     r.model = fit->result->spec;
     r.bytes = fit->bytes;
@@ -204,6 +295,8 @@ Result<Selection> select_model(const SphericalImage& image, const SelectionOptio
   struct Entry {
     std::unique_ptr<CandidateSearch> search;
     size_t smallest_budget = 0, smallest_bytes = 0;
+    std::optional<Screen> screen;  // lowest-error mode: the screen at the ceiling
+    std::optional<double> bound;   // its lower bound of the full fit's RMSE, when it is one
   };
   std::vector<Entry> entries;
   for (const std::string& spec : candidates) {
@@ -223,6 +316,28 @@ Result<Selection> select_model(const SphericalImage& image, const SelectionOptio
   }
   std::stable_sort(entries.begin(), entries.end(),
                    [](const Entry& a, const Entry& b) { return a.smallest_bytes < b.smallest_bytes; });
+  ScreenCopies copies(image);
+  const bool screening = !options.exhaustive;
+
+  // Lowest-error mode: screen every candidate at the ceiling, then fit in order of the bound, so
+  // the best candidates are fitted first and the bound of the rest is compared with them.
+  if (lowest_error && screening) {
+    if (const SphericalImage* copy = copies.for_budget(ceiling)) {
+      for (Entry& e : entries) {
+        if (e.smallest_bytes > ceiling) continue;
+        auto sc = e.search->screen_at(ceiling, *copy, copies.full_texels());
+        if (sc.ok() && sc->bounds) e.bound = sc->lower_bound();
+        if (sc.ok()) e.screen = sc.value();
+      }
+      std::stable_sort(entries.begin(), entries.end(), [](const Entry& a, const Entry& b) {
+        return a.bound.value_or(0) < b.bound.value_or(0);
+      });
+    } else {
+      explain("no screening: the input has fewer than " + std::to_string(4 * kScreenTexelsPerByte * ceiling) +
+              " texels (a copy at half the resolution needs " + std::to_string(kScreenTexelsPerByte) + " per byte of " +
+              std::to_string(ceiling) + ")");
+    }
+  }
 
   std::optional<Fit> best;
   std::string best_candidate;
@@ -248,28 +363,72 @@ Result<Selection> select_model(const SphericalImage& image, const SelectionOptio
       continue;
     }
     if (lowest_error) {
+      if (e.bound && best && *e.bound > best->result->metrics.rmse) {
+        const std::string why = "screened rmse " + format_g(e.screen->rmse) + " on a " + e.screen->copy +
+                                " copy at " + std::to_string(ceiling) + " bytes: full-size rmse >= " + format_g(*e.bound) +
+                                " > " + format_g(best->result->metrics.rmse) + " of " + best_candidate;
+        explain(s.spec() + ": skipped, " + why);
+        selection.ranking.push_back(report_of(s.spec(), CandidateOutcome::kCannotWin, nullptr, 0, why, &s));
+        continue;
+      }
       auto f = s.fit_at(ceiling);
       if (!f.ok()) {
         selection.ranking.push_back(report_of(s.spec(), CandidateOutcome::kFailed, nullptr, s.fits(), f.status().message()));
         continue;
       }
-      selection.ranking.push_back(report_of(s.spec(), CandidateOutcome::kWithinCeiling, &f.value(), s.fits(), ""));
+      selection.ranking.push_back(report_of(s.spec(), CandidateOutcome::kWithinCeiling, &f.value(), s.fits(), "", &s));
       if (better(f.value())) {
         best = f.value();
         best_candidate = s.spec();
       }
       continue;
     }
-    // Step 2: gallop from the smallest blob by doubling budgets up to `upper`.
+    // Step 2: gallop from the smallest blob by doubling budgets up to `upper`, on coarse copies
+    // first while their bound misses the target (no full fit there), then in full.
     size_t budget = e.smallest_budget, missed_budget = 0, missed_bytes = 0;
     std::optional<Fit> met, last;
     std::string failure;
+    if (screening && options.target.max_rmse) {
+      const double target = *options.target.max_rmse;
+      bool screened_out = false;
+      std::optional<Screen> last_screen;
+      while (const SphericalImage* copy = copies.for_budget(budget)) {
+        auto sc = s.screen_at(budget, *copy, copies.full_texels());
+        if (!sc.ok() || !sc->bounds || sc->lower_bound() <= target) break;
+        last_screen = sc.value();
+        // A missed budget whose blob size is unknown before the fit (quantized): the bisection
+        // below then fits rather than compares sizes.
+        missed_budget = budget;
+        missed_bytes = 0;
+        if (budget >= upper) {
+          screened_out = true;
+          break;
+        }
+        budget = std::min(upper, budget * 2);
+      }
+      if (screened_out) {
+        const std::string why = "screened rmse " + format_g(last_screen->rmse) + " on a " + last_screen->copy + " copy at " +
+                                std::to_string(upper) + " bytes: full-size rmse >= " + format_g(last_screen->lower_bound()) +
+                                " > target " + format_g(target);
+        explain(s.spec() + ": skipped, " + why);
+        selection.ranking.push_back(report_of(s.spec(), CandidateOutcome::kCannotWin, nullptr, 0, why, &s));
+        continue;
+      }
+    }
     while (true) {
       auto f = s.fit_at(budget);
       if (!f.ok()) {
+        // A budget the configuration builds for but the fit cannot meet (a quantized payload
+        // that does not fit so few bytes) is a miss; larger budgets may still work.
         failure = f.status().message();
-        break;
+        explain(s.spec() + " at budget " + std::to_string(budget) + ": failed: " + failure);
+        missed_budget = budget;
+        missed_bytes = 0;
+        if (budget >= upper) break;
+        budget = std::min(upper, budget * 2);
+        continue;
       }
+      failure.clear();
       last = f.value();
       if (f->meets) {
         met = f.value();
@@ -281,12 +440,12 @@ Result<Selection> select_model(const SphericalImage& image, const SelectionOptio
       budget = std::min(upper, budget * 2);
     }
     if (!met) {
-      if (!failure.empty()) {
+      if (!last) {
         selection.ranking.push_back(report_of(s.spec(), CandidateOutcome::kFailed, last ? &*last : nullptr, s.fits(), failure));
       } else {
         explain(s.spec() + ": misses the target up to " + std::to_string(upper) + " bytes");
         selection.ranking.push_back(report_of(s.spec(), CandidateOutcome::kMisses, &*last, s.fits(),
-                                              "misses the target up to " + std::to_string(upper) + " bytes"));
+                                              "misses the target up to " + std::to_string(upper) + " bytes", &s));
       }
       continue;
     }
@@ -296,7 +455,9 @@ Result<Selection> select_model(const SphericalImage& image, const SelectionOptio
       if (hi <= lo + std::max<size_t>(1, static_cast<size_t>(options.size_tolerance * static_cast<double>(lo)))) break;
       const size_t mid = lo + (hi - lo) / 2;
       auto size = s.blob_size_at(mid);
-      if (size.ok() && size.value() <= missed_bytes) {
+      // A quantized blob's size is known only after the fit (its configuration at `mid` may be
+      // the one that missed, coded with a finer step): no shortcut for it.
+      if (!s.quantized() && size.ok() && size.value() <= missed_bytes) {
         missed_budget = mid;  // the configuration that missed, or a smaller one: no fit needed
         continue;
       }
@@ -309,13 +470,16 @@ Result<Selection> select_model(const SphericalImage& image, const SelectionOptio
       }
     }
     explain(s.spec() + ": meets the target at " + std::to_string(met->bytes) + " bytes (" + met->result->spec + ")");
-    selection.ranking.push_back(report_of(s.spec(), CandidateOutcome::kMeets, &*met, s.fits(), ""));
+    selection.ranking.push_back(report_of(s.spec(), CandidateOutcome::kMeets, &*met, s.fits(), "", &s));
     if (better(*met)) {
       best = met;
       best_candidate = s.spec();
     }
   }
-  for (const Entry& e : entries) selection.fits += e.search->fits();
+  for (const Entry& e : entries) {
+    selection.fits += e.search->fits();
+    selection.screen_fits += e.search->screen_fits();
+  }
 
   std::stable_sort(selection.ranking.begin(), selection.ranking.end(), [&](const CandidateReport& a, const CandidateReport& b) {
     if (outcome_rank(a.outcome) != outcome_rank(b.outcome)) return outcome_rank(a.outcome) < outcome_rank(b.outcome);

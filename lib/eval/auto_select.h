@@ -15,6 +15,22 @@
 // Error is assumed to fall with size; where a fitter breaks that (random initializations) the
 // result is still a blob that meets the target, though perhaps not the smallest.
 // Without --max-bytes the ceiling is the input's raw float size (no point compressing beyond).
+//
+// Screening (skipped with `exhaustive`): a fit on a coarse copy of the input (2x2 box averages,
+// image/downsample.h, halved while the copy keeps kScreenTexelsPerByte texels per budget byte,
+// so the model stays coarser than the copy's pixels) costs a fraction of a full fit, and its
+// RMSE against the copy is about a lower bound of the full fit's RMSE: the copy's pixels are
+// the orthogonal projection of the input's, so the full error is the copy-level error of the
+// model's block means plus the within-block variance, and the copy's fit is at least as good
+// at the copy level as the full fit's block means (for a fitter near its optimum). The bound
+// used is (1 - kScreenMargin) x the screened RMSE; a candidate whose configuration depends on
+// the input's resolution (its resolved spec on the copy differs from its spec before the fit,
+// e.g. a wavelet's default depth) is never skipped on a screen.
+//   - Lowest-error mode: every candidate is screened at the ceiling, full fits go in order of
+//     screened RMSE, and a candidate whose bound exceeds the best full RMSE so far cannot win.
+//   - Target mode (rmse): the gallop runs on the copy first; budgets whose bound misses the
+//     target are not fitted in full, and a candidate whose bound misses it up to the upper
+//     bound cannot win. An ssim target is not bounded this way and is not screened.
 #pragma once
 
 #include <functional>
@@ -47,6 +63,8 @@ struct SelectionOptions {
   ModelContext context;                 // domain and precision; budget and channels are set per probe
   FitOptions fit;
   double size_tolerance = 0.03;  // bisection stops when the bracket is within 3 % (or 1 byte)
+  bool exhaustive = false;       // no screening: every candidate is fitted in full (the skips
+                                 // by blob size, which are exact, still apply)
   // Decisions (skips, probes, brackets) in plain words, for `-v`.
   std::function<void(const std::string&)> explain;
 };
@@ -57,6 +75,14 @@ struct SelectionOptions {
 // A candidate "SPEC@P" (P = f32, f16 or q) is encoded with storage precision P instead of the
 // options' precision.
 std::vector<std::string> default_candidates(Domain domain);
+
+// A coarse copy keeps at least this many texels per byte of the budget screened.
+inline constexpr size_t kScreenTexelsPerByte = 16;
+// The lower bound of a full fit's RMSE is (1 - kScreenMargin) x its screened RMSE. Measured
+// full/screened ratios were never below 1 (apartment sample at 1 KB: 1.03-1.31 over the 35
+// bounded default candidates; docs/eval.md, "Screening"); the margin covers fitters that land
+// differently on the copy (random starts, iteration limits).
+inline constexpr double kScreenMargin = 0.15;
 
 enum class CandidateOutcome {
   kMeets,         // met the target (bytes: its smallest meeting blob)
@@ -74,6 +100,8 @@ struct CandidateReport {
   size_t bytes = 0;
   Metrics metrics;
   int fits = 0;           // encodes spent on it
+  int screen_fits = 0;    // encodes on coarse copies
+  std::optional<double> screen_rmse;  // its screened RMSE at the last screened budget
   std::string reason;
 };
 
@@ -84,6 +112,7 @@ struct Selection {
   std::string chosen_candidate;
   std::vector<CandidateReport> ranking;  // winner first, then runners-up, then the rest
   int fits = 0;
+  int screen_fits = 0;  // encodes on coarse copies (cheaper by their texel ratio)
 };
 
 // Fails with kInvalidArgument when no candidate meets the target within the ceiling (the message

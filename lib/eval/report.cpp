@@ -153,7 +153,10 @@ Result<std::vector<SweepRow>> rows_from_json(const nlohmann::json& report) {
     r.budget = j["budget"].get<size_t>();
     std::string status = "ok";
     if (j.contains("status")) SPHC_RETURN_IF_ERROR(text("status", &status));
-    r.status = status == "ok" ? RowStatus::kOk : status == "skipped" ? RowStatus::kSkipped : RowStatus::kFailed;
+    r.status = status == "ok"        ? RowStatus::kOk
+               : status == "skipped" ? RowStatus::kSkipped
+               : status == "timeout" ? RowStatus::kTimedOut
+                                     : RowStatus::kFailed;
     if (j.contains("error") && j["error"].is_string()) r.error = j["error"].get<std::string>();
     if (r.status == RowStatus::kOk) {
       for (const auto& [key, field] : {std::pair<const char*, double*>{"rmse", &r.rmse}, {"ssim", &r.ssim}}) {

@@ -1,6 +1,7 @@
 #include "eval/sweep.h"
 
 #include <algorithm>
+#include <cerrno>
 #include <cmath>
 #include <atomic>
 #include <chrono>
@@ -9,9 +10,17 @@
 #include <random>
 #include <thread>
 
+#include <poll.h>
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <nlohmann/json.hpp>
+
 #include "codec/codec.h"
 #include "codec/encode.h"
 #include "core/parallel.h"
+#include "eval/report.h"
 #include "metrics/metrics.h"
 #include "model/registry.h"
 
@@ -108,6 +117,7 @@ const char* to_string(RowStatus status) {
     case RowStatus::kOk: return "ok";
     case RowStatus::kSkipped: return "skipped";
     case RowStatus::kFailed: return "failed";
+    case RowStatus::kTimedOut: return "timeout";
   }
   return "failed";
 }
@@ -199,6 +209,84 @@ SweepRow evaluate_row(const SweepInput& input, const std::string& spec, size_t b
   return row;
 }
 
+namespace {
+
+// evaluate_row in a child process (fork: the image is shared copy-on-write, nothing is read
+// again), its row sent back as JSON through a pipe; the child is killed at the deadline.
+SweepRow evaluate_row_capped(const SweepInput& input, const std::string& spec, size_t budget, const SweepOptions& options,
+                             int threads) {
+  SweepRow row;
+  row.input = input.name;
+  row.dataset = input.dataset;
+  row.spec = spec;
+  row.budget = budget;
+  int fds[2];
+  if (pipe(fds) != 0) {
+    row.error = "cannot create a pipe for the row process";
+    return row;
+  }
+  const auto start = std::chrono::steady_clock::now();
+  const pid_t pid = fork();
+  if (pid < 0) {
+    close(fds[0]);
+    close(fds[1]);
+    row.error = "cannot fork the row process";
+    return row;
+  }
+  if (pid == 0) {
+    close(fds[0]);
+    const std::string text = row_to_json(evaluate_row(input, spec, budget, options, threads)).dump();
+    size_t sent = 0;
+    while (sent < text.size()) {
+      const ssize_t n = write(fds[1], text.data() + sent, text.size() - sent);
+      if (n <= 0) _exit(3);
+      sent += static_cast<size_t>(n);
+    }
+    _exit(0);  // no atexit handlers or static destructors of the parent's state
+  }
+  close(fds[1]);
+  std::string text;
+  bool timed_out = false;
+  char buf[65536];
+  while (true) {
+    const double left = options.row_timeout_s - seconds_since(start);
+    if (left <= 0) {
+      timed_out = true;
+      break;
+    }
+    pollfd p{fds[0], POLLIN, 0};
+    const int ready = poll(&p, 1, static_cast<int>(std::ceil(std::min(left, 3600.0) * 1000)));
+    if (ready < 0 && errno == EINTR) continue;
+    if (ready <= 0) continue;  // the deadline is checked above
+    const ssize_t n = read(fds[0], buf, sizeof buf);
+    if (n < 0 && errno == EINTR) continue;
+    if (n <= 0) break;  // end of the child's output
+    text.append(buf, static_cast<size_t>(n));
+  }
+  close(fds[0]);
+  if (timed_out) kill(pid, SIGKILL);
+  int wstatus = 0;
+  while (waitpid(pid, &wstatus, 0) < 0 && errno == EINTR) {
+  }
+  if (timed_out) {
+    char message[96];
+    std::snprintf(message, sizeof message, "timed out after %.0f s (--row-timeout)", options.row_timeout_s);
+    row.status = RowStatus::kTimedOut;
+    row.error = message;
+    return row;
+  }
+  const auto parsed = nlohmann::json::parse(text, nullptr, false);
+  if (!parsed.is_discarded()) {
+    auto rows = rows_from_json(nlohmann::json{{"rows", nlohmann::json::array({parsed})}});
+    if (rows.ok() && rows->size() == 1) return std::move(rows.value()[0]);
+  }
+  row.error = WIFSIGNALED(wstatus) ? "the row process died of signal " + std::to_string(WTERMSIG(wstatus))
+                                   : "the row process ended without a result (exit " + std::to_string(WEXITSTATUS(wstatus)) + ")";
+  return row;
+}
+
+}  // namespace
+
 std::vector<SweepRow> run_sweep(const std::vector<SweepInput>& inputs, const SweepOptions& options,
                                 const RowCallback& on_row) {
   struct Cell {
@@ -218,8 +306,11 @@ std::vector<SweepRow> run_sweep(const std::vector<SweepInput>& inputs, const Swe
   auto worker = [&] {
     for (size_t c = next++; c < cells.size(); c = next++) {
       const Cell& cell = cells[c];
-      SweepRow row = evaluate_row(inputs[cell.input], options.specs[cell.spec], options.budgets[cell.budget], options,
-                                  threads);
+      const SweepInput& input = inputs[cell.input];
+      const std::string& spec = options.specs[cell.spec];
+      const size_t budget = options.budgets[cell.budget];
+      SweepRow row = options.row_timeout_s > 0 && input.image ? evaluate_row_capped(input, spec, budget, options, threads)
+                                                              : evaluate_row(input, spec, budget, options, threads);
       std::lock_guard<std::mutex> lock(mutex);
       rows[c] = std::move(row);
       if (on_row) on_row(c, rows[c]);

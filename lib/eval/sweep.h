@@ -50,6 +50,10 @@ struct SweepOptions {
   int threads = 0;                 // threads of each row's fit and rendering; 0: cores / jobs
   int lookup_directions = 4096;
   double lookup_min_seconds = 0.002;  // each trial repeats the set until this much time
+  // > 0: each row runs in a child process that is stopped after this many seconds of wall time;
+  // the row is then reported as timed out and the sweep goes on (a fitting thread cannot be
+  // stopped from outside, a process can). 0: rows run in this process, without a cap.
+  double row_timeout_s = 0;
 };
 
 // Checks the options and that every spec builds for the domain at the largest budget; the
@@ -60,8 +64,9 @@ enum class RowStatus {
   kOk,
   kSkipped,  // the spec has no configuration within this budget (an expected gap of a sweep)
   kFailed,   // anything else: the fit, the blob or the measurement failed
+  kTimedOut, // stopped at SweepOptions::row_timeout_s (counted with the failed rows in summaries)
 };
-const char* to_string(RowStatus status);  // "ok", "skipped", "failed"
+const char* to_string(RowStatus status);  // "ok", "skipped", "failed", "timeout"
 
 struct RestartStats {
   int count = 0;
@@ -82,7 +87,7 @@ struct SweepRow {
   std::optional<RestartStats> restarts;  // when options.restarts > 1 (values above: seed 0)
 };
 
-// Evaluates one row with `threads` threads.
+// Evaluates one row with `threads` threads (in this process; run_sweep applies row_timeout_s).
 SweepRow evaluate_row(const SweepInput& input, const std::string& spec, size_t budget, const SweepOptions& options,
                       int threads);
 
