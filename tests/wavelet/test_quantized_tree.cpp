@@ -10,6 +10,7 @@
 #include "codec/codec.h"
 #include "codec/encode.h"
 #include "core/point_sets.h"
+#include "eval/auto_select.h"
 #include "format/blob.h"
 #include "image/io.h"
 #include "wavelet/icosahedron.h"
@@ -187,6 +188,14 @@ TEST_CASE("quantized tree: within budget, uses it, bit-exact round trip, determi
       CHECK(rmse < previous);
       previous = rmse;
     }
+  }
+}
+
+TEST_CASE("quantized tree: -m auto tries haar@q and wavelet-linear@q", "[wavelet][quantized]") {
+  const auto candidates = eval::default_candidates(Domain::kSphere);
+  for (const char* spec : {"haar@q", "wavelet-linear@q"}) {
+    INFO(spec);
+    CHECK(std::find(candidates.begin(), candidates.end(), spec) != candidates.end());
   }
 }
 
