@@ -269,6 +269,44 @@ void Wavelet2dModel::quantize(const std::vector<double>& planes, uint16_t code, 
   const std::vector<double>& scale = step_scales();
   out.resize(planes.size());
   for (size_t i = 0; i < planes.size(); ++i) out[i] = format::quantize(planes[i], step * scale[i % scale.size()]);
+  // A lone +-1 (no neighbour in its subband, nor its parent, would be nonzero) costs its whole
+  // quadtree path, so it must be worth more than the dead zone's threshold: it is kept only
+  // from |x| / step >= 1 - kIsolatedRounding. Measured on the LDR cube maps at 256 B - 4 KB:
+  // 0.2 lowers RMSE by 0-1.3 % at equal bytes (0.3: less, 0: worse at 256 B).
+  constexpr double kIsolatedRounding = 0.2;
+  const int n = size_, levels = this->levels();
+  const size_t per_chart = static_cast<size_t>(n) * n;
+  const double zero = 1 - format::kDeadZoneRounding;  // below this, a value quantizes to 0
+  for (size_t p = 0; p < planes.size() / per_chart; ++p) {
+    const double* x = planes.data() + p * per_chart;
+    auto scaled = [&](int i, int j) {
+      const size_t t = static_cast<size_t>(j) * n + i;
+      return std::fabs(x[t]) / (step * scale[t]);
+    };
+    for (int j = 0; j < n; ++j) {
+      for (int i = 0; i < n; ++i) {
+        int32_t& q = out[p * per_chart + static_cast<size_t>(j) * n + i];
+        if (std::abs(q) != 1 || scaled(i, j) >= 1 - kIsolatedRounding) continue;
+        const int band = subband_of(n, levels, i, j);
+        if (band == 0) continue;
+        auto neighbour_nonzero = [&](int a, int b) {
+          return a >= 0 && b >= 0 && a < n && b < n && subband_of(n, levels, a, b) == band && scaled(a, b) >= zero;
+        };
+        if (neighbour_nonzero(i - 1, j) || neighbour_nonzero(i + 1, j) || neighbour_nonzero(i, j - 1) ||
+            neighbour_nonzero(i, j + 1)) {
+          continue;
+        }
+        // Parent: one octave coarser, same orientation, half the coordinates within the band.
+        const int octave = (band - 1) / 3, orientation = (band - 1) % 3;
+        if (octave + 1 < levels) {
+          const int h = n >> (octave + 1), x0 = orientation != 1 ? h : 0, y0 = orientation != 0 ? h : 0;
+          const int px = (orientation != 1 ? h / 2 : 0) + (i - x0) / 2, py = (orientation != 0 ? h / 2 : 0) + (j - y0) / 2;
+          if (scaled(px, py) >= zero) continue;
+        }
+        q = 0;
+      }
+    }
+  }
 }
 
 std::vector<double> Wavelet2dModel::dequantize() const {
