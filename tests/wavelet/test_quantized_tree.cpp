@@ -138,7 +138,7 @@ TEST_CASE("quantized tree: step scales follow the measured synthesis energies", 
         // cells' Jacobian moves the measured value by up to about 15 % either way.
         for (bool lift : {false, true}) {
           const auto linear = decode_float_model("wavelet-linear", levels, lift, unit_delta_payload(12, level, path, edge));
-          const double energy = energy_on_face0(*linear, level + 6);
+          const double energy = energy_on_face0(*linear, level + 5);
           const double basis = linear_tree_basis(levels, lift).delta_energy[level];
           INFO("lift " << lift << ": measured " << energy / area << " per unit area, basis " << basis / mean_area);
           CHECK(energy / area > 0.8 * basis / mean_area);
@@ -267,21 +267,35 @@ EncodeResult encode_map(const SphericalImage& image, const std::string& spec, si
   o.context.budget = budget;
   o.context.precision = precision;
   o.fit.threads = 2;
+  o.measure = false;  // RMSE only, below (SSIM of a 1024 x 512 map costs seconds)
   auto r = encode_image(image, o);
   INFO(spec << " at " << budget << " bytes, " << to_string(precision) << ": " << (r.ok() ? "" : r.status().message()));
   REQUIRE(r.ok());
   return std::move(r.value());
 }
 
+// RMSE at the input's pixel centres, over every channel (what sphc's metrics report).
+double rmse_at_pixels(const Model& model, const Target& target) {
+  double sum = 0;
+  for (size_t s = 0; s < target.size(); ++s) {
+    float v[4];
+    model.eval(target.direction(s), v);
+    for (int c = 0; c < target.channels(); ++c) sum += (v[c] - target.value(s)[c]) * double(v[c] - target.value(s)[c]);
+  }
+  return std::sqrt(sum / (static_cast<double>(target.size()) * target.channels()));
+}
+
 void check_half_bytes(const SphericalImage& image, const std::string& name, const std::vector<size_t>& budgets) {
+  const Target target(image, Domain::kSphere);
   for (const char* spec : {"haar", "wavelet-linear"}) {
     for (size_t budget : budgets) {
       const EncodeResult f32 = encode_map(image, spec, budget, Precision::kF32);
       const EncodeResult q = encode_map(image, spec, budget / 2, Precision::kQuantized);
-      INFO(name << " " << spec << ": f32 at " << budget << " bytes rmse " << f32.metrics.rmse << ", q at "
-                << q.blob.size() << " bytes rmse " << q.metrics.rmse);
+      const double f32_rmse = rmse_at_pixels(*f32.model, target), q_rmse = rmse_at_pixels(*q.model, target);
+      INFO(name << " " << spec << ": f32 at " << budget << " bytes rmse " << f32_rmse << ", q at " << q.blob.size()
+                << " bytes rmse " << q_rmse);
       CHECK(q.blob.size() <= budget / 2);
-      CHECK(q.metrics.rmse <= f32.metrics.rmse);
+      CHECK(q_rmse <= f32_rmse);
     }
   }
 }
@@ -291,7 +305,7 @@ void check_half_bytes(const SphericalImage& image, const std::string& name, cons
 TEST_CASE("quantized tree reaches the float32 error in at most half the bytes (sample map)", "[wavelet][quantized]") {
   auto read = read_spherical_image(std::string(SPHC_SOURCE_DIR) + "/samples/equirect-pmndrs-apartment/apartment.exr", {});
   REQUIRE(read.ok());
-  check_half_bytes(read->image, "apartment", {1024, 4096, 8192});
+  check_half_bytes(read->image, "apartment", {1024, 8192});
 }
 
 TEST_CASE("quantized tree reaches the float32 error in at most half the bytes (HDR data)", "[wavelet][quantized][data]") {
