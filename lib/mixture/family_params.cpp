@@ -31,6 +31,7 @@ Result<std::unique_ptr<Model>> create_mixture(ModelParams& params, const ModelCo
   }
   if (params.has("lobes")) return Status::Invalid(std::string(name) + ": bad lobes");  // detailed by params.finish()
   if (context.budget == 0) return Status::Invalid(std::string(name) + ": give a byte budget (-b) or lobes=N");
+  config.lobes_from_budget = true;
   return largest_within_budget(name, 1, max_lobes, context.budget, [&](int n) {
     MixtureConfig c = config;
     c.lobes = n;

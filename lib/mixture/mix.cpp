@@ -15,6 +15,7 @@ ModelFamily mix_family() {
               {"fit", "fitter: weights only, Ceres (Sec. 5.4), EM (5.5), reduction + EM (5.6)", "reduce-em", fitter_names()},
               lobes_param(kMaxMixLobes), nonneg_param()};
   f.domains = {Domain::kSphere, Domain::kHemisphere};
+  f.quantized = true;  // mixture_quantized.cpp
   f.create = [](ModelParams& params, const ModelContext& context) -> Result<std::unique_ptr<Model>> {
     MixtureConfig config;
     const auto kernel = params.get_choice("kernel", kernel_names());

@@ -21,6 +21,7 @@ constexpr std::array<std::string_view, 6> kFitterNames = {"lsq", "ceres", "ceres
 constexpr size_t kFineSamples = 6 * 128 * 128;
 constexpr size_t kEmSamples = 6 * 64 * 64;
 constexpr size_t kCeresSamples = 6 * 24 * 24;
+constexpr size_t kPeakSamples = 256;
 // The survey's step 1 of Sec. 5.6: 20 n samples for the reduction.
 constexpr int kReductionFactor = 20;
 
@@ -79,7 +80,9 @@ Status MixtureModel::fit(const Target& target, const FitOptions& options, FitSum
   FitSummary& sum = summary != nullptr ? *summary : local;
   const KernelType k = config_.kernel;
   const int n = config_.lobes;
-  const FitSamples fine = samples_at_most(target, kFineSamples);
+  // Quantized fits measure every candidate configuration on these samples, so they keep the
+  // brightest pixels out of the cells (samples.h): a sun's error is seen, not averaged away.
+  const FitSamples fine = samples_at_most(target, kFineSamples, quantized() ? kPeakSamples : 0);
   if (fine.size() == 0) return Status::BadImage("mixture fit: the target has no samples");
   std::vector<Lobe> lobes;
   sum.method = config_.fixed_centers ? "least squares (fixed centres)" : std::string(to_string(config_.fitter));
@@ -124,6 +127,11 @@ Status MixtureModel::fit(const Target& target, const FitOptions& options, FitSum
     SPHC_RETURN_IF_ERROR(fit_ceres(mixture_, samples, co, &sum));
     lobes = mixture_.lobes();
   }
+  if (quantized()) {
+    SPHC_RETURN_IF_ERROR(fit_quantized(fine, lobes, options, sum));
+    if (options.progress) options.progress(1.0);
+    return Status::Ok();
+  }
   mixture_.set_lobes(config_.fixed_centers ? lobes : rounded(lobes, context().precision));
   SPHC_RETURN_IF_ERROR(fit_amplitudes(mixture_, fine, LsqOptions{config_.nonneg, true, options.threads}));
   for (double a : mixture_.amplitudes()) {
@@ -146,6 +154,17 @@ void MixtureModel::write_config(format::ByteWriter& w) const {
 }
 
 void MixtureModel::write_payload(format::ByteWriter& w) const {
+  if (quantized()) {
+    if (!coded_.empty()) {
+      w.append(coded_);
+      return;
+    }
+    // Unfitted: the fixed fields and the padding every payload of this lobe count has, so
+    // that budgets see a lower bound of the final size.
+    const size_t head = quantized_head_bytes(quantized_layout());
+    for (size_t i = 0; i < std::max(head, min_payload_bytes(config_.lobes)); ++i) w.u8(0);
+    return;
+  }
   const bool half = context().precision == Precision::kF16;
   auto put = [&](double v) {
     const float f = stored(v, context().precision);
@@ -171,6 +190,7 @@ void MixtureModel::write_payload(format::ByteWriter& w) const {
 }
 
 Status MixtureModel::read_payload(format::ByteReader& r) {
+  if (quantized()) return read_quantized(r);
   const size_t unit = format::bytes_per_value(context().precision);
   const size_t n = static_cast<size_t>(config_.lobes);
   if (!r.remaining_at_least(n * values_per_lobe() + channels(), unit, "mixture lobes")) return r.status();
@@ -219,6 +239,10 @@ nlohmann::json MixtureModel::describe() const {
   j["nonneg"] = config_.nonneg;
   j["values_per_lobe"] = values_per_lobe();
   return j;
+}
+
+size_t MixtureModel::stored_value_count() const {
+  return static_cast<size_t>(config_.lobes) * values_per_lobe() + static_cast<size_t>(channels());
 }
 
 Result<std::unique_ptr<Model>> decode_mixture_config(format::ByteReader& config, const ModelContext& context,

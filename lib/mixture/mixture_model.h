@@ -13,12 +13,18 @@
 // Every fitter ends the same way: the geometry is rounded to the storage precision and the
 // amplitudes are solved by least squares for that rounded geometry on the fine sample set,
 // so that the decoded model is the one the amplitudes were fitted for.
+// Quantized storage (precision q, mixture_quantized.cpp, quantized_payload.h): the same, with
+// the geometry quantized to integers and the amplitudes quantized after their least squares;
+// an encoder-side search over lobe counts and geometry precisions picks the lowest error
+// within the budget.
 #pragma once
 
 #include <memory>
 #include <string>
 
 #include "mixture/mixture.h"
+#include "mixture/quantized_payload.h"
+#include "mixture/samples.h"
 #include "mixture/seeding.h"
 #include "model/model.h"
 
@@ -36,6 +42,8 @@ struct MixtureConfig {
   Fitter fitter = Fitter::kReduceEm;  // mix
   Centers centers = Centers::kGolden;  // srbf
   bool nonneg = false;
+  // Not stored: lobes came from the budget, so a quantized fit may choose fewer.
+  bool lobes_from_budget = false;
 };
 
 inline constexpr int kMaxMixLobes = 512;
@@ -53,6 +61,7 @@ class MixtureModel final : public Model {
   void write_payload(format::ByteWriter& w) const override;
   Status read_payload(format::ByteReader& r) override;
   nlohmann::json describe() const override;
+  size_t stored_value_count() const override;
 
   const MixtureConfig& config() const { return config_; }
   const Mixture& mixture() const { return mixture_; }
@@ -61,8 +70,18 @@ class MixtureModel final : public Model {
   size_t values_per_lobe() const;
 
  private:
+  bool quantized() const { return context().precision == Precision::kQuantized; }
+  QuantizedLayout quantized_layout() const;
+  // Quantizes `geometry` (fitted lobes; srbf: ignored, the centres follow the lobe count) and
+  // the amplitudes solved for it, choosing the configuration of lowest error on `fine`
+  // within the budget (mixture_quantized.cpp).
+  Status fit_quantized(const FitSamples& fine, const std::vector<Lobe>& geometry, const FitOptions& options,
+                       FitSummary& summary);
+  Status read_quantized(format::ByteReader& r);
+
   MixtureConfig config_;
   Mixture mixture_;
+  std::vector<uint8_t> coded_;  // quantized payload bytes (precision q, after a fit or a read)
 };
 
 // Reads a config written by write_config (srbf or mix).

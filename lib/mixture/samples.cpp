@@ -13,7 +13,30 @@ double FitSamples::spacing() const {
   return size() == 0 ? kPi : std::sqrt(total / static_cast<double>(size()));
 }
 
-FitSamples aggregate_samples(const Target& target, int face) {
+namespace {
+
+// The `peaks` samples of largest sum of squared channels, in increasing sample order (ties by
+// index: deterministic).
+std::vector<size_t> brightest_samples(const Target& target, size_t peaks) {
+  const int ch = target.channels();
+  auto energy = [&](size_t s) {
+    double e = 0;
+    for (int c = 0; c < ch; ++c) e += double(target.value(s)[c]) * target.value(s)[c];
+    return e;
+  };
+  std::vector<std::pair<double, size_t>> all(target.size());
+  for (size_t s = 0; s < target.size(); ++s) all[s] = {-energy(s), s};
+  peaks = std::min(peaks, all.size());
+  std::nth_element(all.begin(), all.begin() + peaks, all.end());
+  std::vector<size_t> out;
+  for (size_t k = 0; k < peaks; ++k) out.push_back(all[k].second);
+  std::sort(out.begin(), out.end());
+  return out;
+}
+
+}  // namespace
+
+FitSamples aggregate_samples(const Target& target, int face, size_t peaks) {
   FitSamples out;
   out.channels = target.channels();
   out.domain = target.domain();
@@ -31,7 +54,13 @@ FitSamples aggregate_samples(const Target& target, int face) {
   }
   std::vector<Vec3> dir(cells);
   std::vector<double> area(cells, 0.0), count(cells, 0.0), value(cells * ch, 0.0);
+  const std::vector<size_t> kept = brightest_samples(target, peaks);
+  size_t next_kept = 0;
   for (size_t s = 0; s < target.size(); ++s) {
+    if (next_kept < kept.size() && kept[next_kept] == s) {
+      ++next_kept;
+      continue;
+    }
     const Vec3& d = target.direction(s);
     const CubeCoord cc = cube_coord(d);
     const int i = std::clamp(static_cast<int>(cc.u * face), 0, face - 1);
@@ -51,12 +80,18 @@ FitSamples aggregate_samples(const Target& target, int face) {
     out.pixels.push_back(count[cell]);
     for (int c = 0; c < ch; ++c) out.values.push_back(value[cell * ch + c] / area[cell]);
   }
+  for (size_t s : kept) {
+    out.directions.push_back(target.direction(s));
+    out.solid_angle.push_back(target.solid_angle(s));
+    out.pixels.push_back(1.0);
+    for (int c = 0; c < ch; ++c) out.values.push_back(target.value(s)[c]);
+  }
   return out;
 }
 
-FitSamples samples_at_most(const Target& target, size_t max_samples) {
+FitSamples samples_at_most(const Target& target, size_t max_samples, size_t peaks) {
   int face = std::max(1, static_cast<int>(std::sqrt(static_cast<double>(max_samples) / 6.0)));
-  return aggregate_samples(target, face);
+  return aggregate_samples(target, face, peaks);
 }
 
 double luminance(const double* v, int channels) {

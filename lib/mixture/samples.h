@@ -30,10 +30,13 @@ struct FitSamples {
 };
 
 // Aggregates target samples into cube cells of face size `face` (the target itself when it
-// has no more samples than cells).
-FitSamples aggregate_samples(const Target& target, int face);
-// The largest aggregation with at most max_samples samples.
-FitSamples samples_at_most(const Target& target, size_t max_samples);
+// has no more samples than cells). `peaks` > 0 keeps that many of the brightest samples
+// (largest sum of squared channels) out of the cells, as samples of their own: a cell's mean
+// hides how a sun of a few pixels varies inside it, which is most of the per-pixel error of
+// such maps (blender-sunrise: 4 pixels hold 99.4 % of the sum of f^2).
+FitSamples aggregate_samples(const Target& target, int face, size_t peaks = 0);
+// The largest aggregation with at most max_samples samples (plus `peaks`).
+FitSamples samples_at_most(const Target& target, size_t max_samples, size_t peaks = 0);
 
 // Luminance of a linear value (Rec. 709 weights for 3 channels, the mean otherwise).
 double luminance(const double* v, int channels);

@@ -15,6 +15,7 @@ ModelFamily srbf_family() {
               {"centers", "centre set (survey Eq. 20 / Hammersley)", "golden", {"golden", "hammersley"}},
               lobes_param(kMaxSrbfLobes), nonneg_param()};
   f.domains = {Domain::kSphere, Domain::kHemisphere};
+  f.quantized = true;  // mixture_quantized.cpp
   f.create = [](ModelParams& params, const ModelContext& context) -> Result<std::unique_ptr<Model>> {
     MixtureConfig config;
     config.fixed_centers = true;
