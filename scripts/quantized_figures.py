@@ -5,7 +5,7 @@ Runs `sphc eval` once per precision on the given maps and prints a markdown tabl
 geometric-mean RMSE and SSIM per model and budget, and the bytes q needs to reach the f32
 form's error (issue 8: at most half). Usage:
   scripts/quantized_figures.py [--sphc build/cli/sphc] [--budgets 512,1024,4096] [-m MODEL ...] MAP...
-(-m, repeatable, replaces the default model list.)
+(-m, repeatable, replaces the default model list; --out DIR keeps the two eval reports there.)
 """
 import argparse, json, math, os, subprocess, sys, tempfile
 
@@ -27,15 +27,21 @@ def main():
     ap.add_argument("--sphc", default="build/cli/sphc")
     ap.add_argument("--budgets", default="256,512,1024,2048,4096,8192")
     ap.add_argument("-m", "--model", action="append", help="model spec (repeatable; default: every family with a q form)")
+    ap.add_argument("--out", help="folder for the f32 and q eval reports (default: a temporary one, removed)")
     ap.add_argument("maps", nargs="+")
     a = ap.parse_args()
     models = a.model or MODELS
-    tmp = tempfile.mkdtemp()
+    with tempfile.TemporaryDirectory() as tmp:
+        if a.out:
+            os.makedirs(a.out, exist_ok=True)
+        table(a, models, a.out or tmp)
+
+def table(a, models, tmp):
     rows = {}
     for p in ("f32", "q"):
         print(f"sweeping {p} ...", file=sys.stderr)
         for r in sweep(a.sphc, a.maps, a.budgets, p, os.path.join(tmp, p + ".json"), models)["rows"]:
-            if "rmse" not in r:
+            if r.get("rmse") is None:  # skipped or failed rows (e.g. a budget below the model's minimum)
                 continue
             rows.setdefault((p, r["spec"], r["budget"]), []).append(r)
     budgets = [int(b) for b in a.budgets.split(",")]
