@@ -4,12 +4,14 @@
 // exists, on ../shared/data.
 #include <catch2/catch.hpp>
 
+#include <algorithm>
 #include <cmath>
 #include <map>
 #include <random>
 
 #include "codec/codec.h"
 #include "codec/encode.h"
+#include "eval/auto_select.h"
 #include "core/point_sets.h"
 #include "format/blob.h"
 #include "mixture/mixture_model.h"
@@ -252,6 +254,17 @@ TEST_CASE("quantized srbf and mix reach the float32 error in at most half the by
       const double q = encode(*image, spec, 512, Precision::kQuantized).metrics.rmse;
       INFO(name << " " << spec << ": f32 at 1024 bytes rmse " << f32 << ", q at 512 bytes rmse " << q);
       CHECK(q < f32);
+    }
+  }
+}
+
+TEST_CASE("auto-selection tries srbf and mix in quantized storage too", "[mixture][quantized]") {
+  // default_candidates adds NAME@q for every family registered with quantized = true.
+  for (Domain domain : {Domain::kSphere, Domain::kHemisphere}) {
+    const auto candidates = eval::default_candidates(domain);
+    for (const char* name : {"srbf@q", "mix@q"}) {
+      INFO(name << " " << to_string(domain));
+      CHECK(std::find(candidates.begin(), candidates.end(), name) != candidates.end());
     }
   }
 }
