@@ -9,7 +9,7 @@ form's error (issue 8: at most half). Usage:
 """
 import argparse, json, math, os, subprocess, sys, tempfile
 
-MODELS = ["sh", "cube", "healpix", "icosa", "wavelet2d:map=cube", "wavelet2d:map=polar", "haar", "wavelet-linear"]
+MODELS = ["sh", "cube", "healpix", "icosa", "wavelet2d:map=cube", "wavelet2d:map=polar", "haar", "wavelet-linear", "srbf", "mix"]
 
 def sweep(sphc, maps, budgets, precision, out, models):
     cmd = [sphc, "eval", *maps, "-b", budgets, "--precision", precision, "--json", out, "-j", "2", "-q"]
