@@ -1,4 +1,5 @@
-// Wavelet lookup cost per direction (survey Sec. 3.8: O(f + l)) and encode time.
+// Wavelet lookup cost per direction (survey Sec. 3.8: O(f + l)), encode time and decode (load)
+// time, float (f16, f32) and quantized (q) storage.
 // Lookups use a synthetic HDR-like map so the benchmark runs without ../shared/data; the
 // encode benchmark uses a real map when present. Encodes run on one thread, so CPU time is the
 // encode's whole cost; wall time includes what else runs on the machine.
@@ -7,6 +8,7 @@
 #include <cmath>
 #include <filesystem>
 
+#include "codec/codec.h"
 #include "codec/encode.h"
 #include "core/point_sets.h"
 #include "image/io.h"
@@ -25,19 +27,19 @@ SphericalImage synthetic_sky() {
   return image;
 }
 
-std::unique_ptr<Model> fitted(const std::string& spec, size_t budget) {
+std::unique_ptr<Model> fitted(const std::string& spec, size_t budget, Precision precision) {
   static const SphericalImage image = synthetic_sky();
   static const Target target(image, Domain::kSphere);
   ModelContext context;
   context.budget = budget;
-  context.precision = Precision::kF16;
+  context.precision = precision;
   auto model = Registry::instance().create(spec, context);
   if (!model.ok() || !model.value()->fit(target, FitOptions{}, nullptr).ok()) return nullptr;
   return std::move(model.value());
 }
 
-void BM_Lookup(benchmark::State& state, const std::string& spec) {
-  auto model = fitted(spec, static_cast<size_t>(state.range(0)));
+void BM_Lookup(benchmark::State& state, const std::string& spec, Precision precision = Precision::kF16) {
+  auto model = fitted(spec, static_cast<size_t>(state.range(0)), precision);
   if (!model) {
     state.SkipWithError("fit failed");
     return;
@@ -54,18 +56,24 @@ void BM_Lookup(benchmark::State& state, const std::string& spec) {
   state.counters["nodes"] = info.value("nodes", 0);
 }
 
-void BM_Encode(benchmark::State& state, const std::string& spec) {
-  const std::string path = SPHC_SOURCE_DIR "/../shared/data/hdr/blender-sunrise.exr";
-  SphericalImage image;
-  if (std::filesystem::exists(path)) {
-    auto loaded = read_spherical_image(path);
-    if (loaded.ok()) image = std::move(loaded->image);
-  }
-  if (image.empty()) image = synthetic_sky();
+const SphericalImage& encode_input() {
+  static const SphericalImage image = [] {
+    const std::string path = SPHC_SOURCE_DIR "/../shared/data/hdr/blender-sunrise.exr";
+    if (std::filesystem::exists(path)) {
+      auto loaded = read_spherical_image(path);
+      if (loaded.ok()) return std::move(loaded->image);
+    }
+    return synthetic_sky();
+  }();
+  return image;
+}
+
+void BM_Encode(benchmark::State& state, const std::string& spec, Precision precision = Precision::kF16) {
+  const SphericalImage& image = encode_input();
   EncodeOptions options;
   options.spec = spec;
   options.context.budget = static_cast<size_t>(state.range(0));
-  options.context.precision = Precision::kF16;
+  options.context.precision = precision;
   options.measure = false;
   for (auto _ : state) {
     auto result = encode_image(image, options);
@@ -76,6 +84,29 @@ void BM_Encode(benchmark::State& state, const std::string& spec) {
     benchmark::DoNotOptimize(result->blob.data());
   }
   state.counters["pixels"] = static_cast<double>(image.pixel_count());
+}
+
+// Loading a blob: decode_blob alone (frame, payload, the model's tables), no rendering.
+void BM_Decode(benchmark::State& state, const std::string& spec, Precision precision) {
+  EncodeOptions options;
+  options.spec = spec;
+  options.context.budget = static_cast<size_t>(state.range(0));
+  options.context.precision = precision;
+  options.measure = false;
+  auto encoded = encode_image(encode_input(), options);
+  if (!encoded.ok()) {
+    state.SkipWithError("encode failed");
+    return;
+  }
+  for (auto _ : state) {
+    auto decoded = decode_blob(encoded->blob);
+    if (!decoded.ok()) {
+      state.SkipWithError("decode failed");
+      return;
+    }
+    benchmark::DoNotOptimize(decoded->model.get());
+  }
+  state.counters["nodes"] = encoded->model->describe().value("nodes", 0);
 }
 
 }  // namespace
@@ -94,7 +125,15 @@ BENCHMARK_CAPTURE(BM_Lookup, wavelet2d_cube_cdf97, std::string("wavelet2d:map=cu
 BENCHMARK_CAPTURE(BM_Lookup, wavelet2d_octa_cdf97, std::string("wavelet2d:map=octa,basis=cdf97"))->Arg(16384);
 BENCHMARK_CAPTURE(BM_Lookup, wavelet2d_healpix_cdf97, std::string("wavelet2d:map=healpix,basis=cdf97"))->Arg(16384);
 BENCHMARK_CAPTURE(BM_Lookup, cube, std::string("cube"))->Arg(16384);
+BENCHMARK_CAPTURE(BM_Lookup, haar_q, std::string("haar"), Precision::kQuantized)->Arg(4096);
+BENCHMARK_CAPTURE(BM_Lookup, linear_lift_q, std::string("wavelet-linear:lift=1"), Precision::kQuantized)->Arg(4096);
 BENCHMARK_CAPTURE(BM_Encode, haar, std::string("haar"))->Arg(8192)->Unit(benchmark::kMillisecond)->Iterations(2);
+BENCHMARK_CAPTURE(BM_Encode, haar_q, std::string("haar"), Precision::kQuantized)->Arg(4096)->Unit(benchmark::kMillisecond)->Iterations(2);
+BENCHMARK_CAPTURE(BM_Encode, linear_lift_q, std::string("wavelet-linear:lift=1"), Precision::kQuantized)->Arg(4096)->Unit(benchmark::kMillisecond)->Iterations(2);
+BENCHMARK_CAPTURE(BM_Decode, haar_f32, std::string("haar"), Precision::kF32)->Arg(8192)->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_Decode, haar_q, std::string("haar"), Precision::kQuantized)->Arg(4096)->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_Decode, linear_lift_f32, std::string("wavelet-linear:lift=1"), Precision::kF32)->Arg(8192)->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_Decode, linear_lift_q, std::string("wavelet-linear:lift=1"), Precision::kQuantized)->Arg(4096)->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(BM_Encode, linear_lift, std::string("wavelet-linear:lift=1"))->Arg(8192)->Unit(benchmark::kMillisecond)->Iterations(2);
 BENCHMARK_CAPTURE(BM_Encode, linear_nolift, std::string("wavelet-linear:lift=0"))->Arg(8192)->Unit(benchmark::kMillisecond)->Iterations(2);
 BENCHMARK_CAPTURE(BM_Encode, wavelet2d_cube_cdf97, std::string("wavelet2d:map=cube,basis=cdf97"))->Arg(8192)->Unit(benchmark::kMillisecond)->Iterations(2);
