@@ -26,6 +26,7 @@
 #include "eval/summary.h"
 #include "eval/sweep.h"
 #include "eval/sweep_plot.h"
+#include "image/downsample.h"
 #include "image/io.h"
 
 namespace sphc::cli {
@@ -45,6 +46,7 @@ struct EvalCommandOptions {
   int restarts = 1;
   int lookup_directions = 4096;
   double row_timeout = 0;
+  size_t max_texels = 0;
   ImageInputOptions image;
 };
 
@@ -153,8 +155,23 @@ int run_eval(const EvalCommandOptions& o) {
     input.name = path;
     input.dataset = eval::dataset_of(path);
     auto image = read_spherical_image(path, read.value());
-    if (image.ok()) input.image = std::make_shared<const SphericalImage>(std::move(image->image));
-    else input.read_error = image.status().message();
+    if (image.ok()) {
+      const size_t read_texels = image->image.pixel_count();
+      SphericalImage pixels = std::move(image->image);
+      // --max-texels: 2x2 box means (image/downsample.h) until the input fits.
+      while (o.max_texels > 0 && pixels.pixel_count() > o.max_texels) {
+        auto half = halve_resolution(pixels);
+        if (!half) break;
+        pixels = std::move(*half);
+      }
+      if (o.max_texels > 0 && pixels.pixel_count() != read_texels) {
+        spdlog::debug("{}: halved to {}x{}{} for --max-texels {}", path, pixels.width(), pixels.height(),
+                      pixels.geometry() == ImageGeometry::kCube ? "x6" : "", o.max_texels);
+      }
+      input.image = std::make_shared<const SphericalImage>(std::move(pixels));
+    } else {
+      input.read_error = image.status().message();
+    }
     inputs.push_back(std::move(input));
   }
 
@@ -282,6 +299,10 @@ Command add_eval_command(CLI::App& app, const GlobalOptions&) {
                   "process; 0: no cap)")
       ->capture_default_str()
       ->check(CLI::NonNegativeNumber);
+  sub->add_option("--max-texels", o->max_texels,
+                  "halve each input (2x2 box means) until it has at most N texels (0: as read); rows measure against "
+                  "the halved input")
+      ->capture_default_str();
   o->image.add_to(*sub);
   return {sub, [o] { return run_eval(*o); }};
 }

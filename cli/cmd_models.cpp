@@ -19,6 +19,7 @@ int run_models(const ModelsCommandOptions& o) {
     j["kind_id"] = static_cast<int>(f.kind);
     j["summary"] = f.summary;
     j["survey_section"] = f.section;
+    j["quantized"] = f.quantized;  // has a --precision q form
     nlohmann::json domains = nlohmann::json::array();
     for (Domain d : f.domains) domains.push_back(std::string(to_string(d)));
     j["domains"] = domains;

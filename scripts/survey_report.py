@@ -2,9 +2,14 @@
 """Writes docs/results.md from the merged sweep reports of scripts/reproduce_survey.sh.
 
 Every figure comes from the reports given on the command line (sphc eval --json output, one per
-data set and domain, named <set>-<domain>.json): the geometric means over the maps of a set
-(survey Sec. 6.1), which representation wins at which size, and the survey's conclusions
-(Sec. 6 and 8) checked point by point against those numbers.
+data set, domain and precision, named <set>-<domain>.json for f32 and <set>-<domain>-q.json for
+the quantized sweep, whose models are reported as NAME@q): the geometric means over the maps of a
+set (survey Sec. 6.1), which representation wins at which size, and the survey's conclusions
+(Sec. 6 and 8) checked point by point against those numbers, once with the survey's f32 storage
+and once with the quantized forms added.
+
+The file's hand-written part, from the heading PRESERVED_HEADING on (kept by other work, e.g.
+the comparison against image codecs), is kept verbatim when the file is rewritten.
 """
 import argparse
 import json
@@ -13,6 +18,7 @@ import os
 import statistics
 
 MIXTURE, WAVELET, GRID, BASIS = "mixture", "wavelet", "grid", "basis"
+PRESERVED_HEADING = "## Against image codecs"
 
 
 def group_of(section):
@@ -29,16 +35,56 @@ def load(paths):
     results = {}
     for path in paths:
         name = os.path.basename(path)[:-len(".json")]
-        data_set, domain = name.rsplit("-", 1)
+        suffix = ""
+        if name.endswith("-q"):
+            name_f32, suffix = name[:-2], "@q"
+        else:
+            name_f32 = name
+        data_set, domain = name_f32.rsplit("-", 1)
         report = json.load(open(path))
-        points = {}
+        entry = results.setdefault((data_set, domain), {"points": {}, "rows": [], "svgs": []})
         for p in report["summary"]:
             if p["dataset"] != "all" or p["rmse"] is None:
                 continue
-            points.setdefault(p["model"], {})[p["budget"]] = p
-        rows = report["rows"]
-        results[(data_set, domain)] = {"points": points, "rows": rows, "svg": name + ".svg"}
+            entry["points"].setdefault(p["model"] + suffix, {})[p["budget"]] = p
+        for r in report["rows"]:
+            r = dict(r)
+            r["spec"] = r["spec"] + suffix
+            entry["rows"].append(r)
+        entry["svgs"].append(name + ".svg")
     return results
+
+
+def only_f32(results):
+    """The same results without the quantized models (the survey's storage)."""
+    out = {}
+    for key, entry in results.items():
+        out[key] = dict(entry)
+        out[key]["points"] = {m: p for m, p in entry["points"].items() if "@" not in m}
+    return out
+
+
+def quantized_where_possible(results):
+    """Each family in its quantized form where it has one (NAME@q reported as NAME), else f32."""
+    out = {}
+    for key, entry in results.items():
+        pts = entry["points"]
+        out[key] = dict(entry)
+        out[key]["points"] = {m: pts.get(m + "@q", p) for m, p in pts.items() if "@" not in m}
+    return out
+
+
+def preserved_part(path):
+    """The hand-written tail of the existing file, from PRESERVED_HEADING on, verbatim."""
+    if not os.path.exists(path):
+        return ""
+    text = open(path).read()
+    at = text.find("\n" + PRESERVED_HEADING)
+    if text.startswith(PRESERVED_HEADING):
+        at = -1
+    elif at < 0:
+        return ""
+    return text[at + 1:]
 
 
 def fmt(v, digits=4):
@@ -214,6 +260,94 @@ def claims(c):
     add("6.2", "Hemispherical bases (HSH, Zernike, H-basis) compress better than SH and the grids on the hemisphere.",
         s, t, "; ".join(ev))
     add("6.2", "Makhotkin's basis is worse than the other hemispherical bases.", s2, t2, "")
+
+    # Wavelets below 1000 bytes (6.1): they cannot compete with the best other model.
+    s = t = 0
+    ev = []
+    for key in c.keys("sphere"):
+        wav, other = c.members(key, WAVELET), [m for m in c.results[key]["points"] if c.groups.get(m) != WAVELET]
+        for b in [b for b in c.budgets(key) if b <= 1024]:
+            bw, mw = c.best(key, wav, b)
+            bo, mo = c.best(key, other, b)
+            if bw is None or bo is None:
+                continue
+            t += 1
+            s += bw > bo
+            ev.append(f"{key[0]} {b} B: {mw} {fmt(bw)} vs {mo} {fmt(bo)}")
+    add("6.1", "The wavelets cannot compete below 1000 bytes (a non-wavelet model has lower RMSE).", s, t, "; ".join(ev))
+
+    # Wavelets on LDR at >= 4 KB (6.1): the tree's overhead is too large for uniform data.
+    s = t = 0
+    ev = []
+    for key in c.keys("sphere", {"ldr"}):
+        wav, other = c.members(key, WAVELET), [m for m in c.results[key]["points"] if c.groups.get(m) != WAVELET]
+        for b in [b for b in c.budgets(key) if b >= 4096]:
+            bw, mw = c.best(key, wav, b)
+            bo, mo = c.best(key, other, b)
+            if bw is None or bo is None:
+                continue
+            t += 1
+            s += bw > bo
+            ev.append(f"{b} B: {mw} {fmt(bw)} vs {mo} {fmt(bo)}")
+    add("6.1", "On the (uniform) LDR data the wavelets' overhead does not pay: at >= 4 KB another model has lower RMSE.",
+        s, t, "; ".join(ev))
+
+    # Fixed-centre SRBF (6.1): not better than the mapping models in general.
+    s = t = 0
+    ev = []
+    for key in c.keys("sphere"):
+        if "srbf" not in c.results[key]["points"]:
+            continue
+        for b in c.budgets(key):
+            v = c.value(key, "srbf", b)
+            bg, mg = c.best(key, c.members(key, GRID), b)
+            if v is None or bg is None:
+                continue
+            t += 1
+            s += v >= bg
+            ev.append(f"{key[0]} {b} B: srbf {fmt(v)} vs {mg} {fmt(bg)}")
+    add("6.1", "Fixed centres and exponents (srbf) are not better than the best mapping model.", s, t, "; ".join(ev))
+
+    # Isocube against cube (8): not worth the extra cost, i.e. no clear gain in RMSE.
+    ratios = []
+    for key in c.keys("sphere"):
+        for b in c.budgets(key):
+            a, i = c.value(key, "cube", b), c.value(key, "isocube", b)
+            if a and i:
+                ratios.append(i / a)
+    add("8", "The isocube is not worth its extra cost over the cube map (isocube RMSE >= 0.95 x cube's).",
+        sum(r >= 0.95 for r in ratios), len(ratios), "isocube/cube: " + ", ".join(fmt(r, 3) for r in ratios))
+
+    # HSH slightly worse than Zernike and H-basis (6.2).
+    s = t = 0
+    ev = []
+    for key in c.keys("hemi"):
+        for b in c.budgets(key):
+            h, z, hb = c.value(key, "hsh", b), c.value(key, "zernike", b), c.value(key, "hbasis", b)
+            if h is None or z is None or hb is None:
+                continue
+            t += 1
+            s += h > min(z, hb)
+            ev.append(f"{key[0]} {b} B: hsh {fmt(h)}, zernike {fmt(z)}, hbasis {fmt(hb)}")
+    add("6.2", "HSH is often slightly worse than Zernike and the H-basis.", s, t, "; ".join(ev))
+
+    # Mixtures and wavelets give the best compression on the hemisphere too (6.2).
+    s = t = 0
+    ev = []
+    for key in c.keys("hemi"):
+        pts = c.results[key]["points"]
+        good = [m for m in pts if c.groups.get(m) in (MIXTURE, WAVELET)]
+        rest = [m for m in pts if c.groups.get(m) not in (MIXTURE, WAVELET)]
+        for b in [b for b in c.budgets(key) if b <= 1024]:
+            bg, mg = c.best(key, good, b)
+            br, mr = c.best(key, rest, b)
+            if bg is None or br is None:
+                continue
+            t += 1
+            s += bg < br
+            ev.append(f"{key[0]} {b} B: {mg} {fmt(bg)} vs {mr} {fmt(br)}")
+    add("6.2", "On the hemisphere mixtures (and wavelets) again have the best compression at <= 1 KB.", s, t,
+        "; ".join(ev))
     return out
 
 
@@ -226,36 +360,63 @@ def main():
     ap.add_argument("--budgets", default="")
     ap.add_argument("--mixture-budgets", default="")
     ap.add_argument("--note", default="", help="a remark on the run, printed under its parameters")
+    ap.add_argument("--row-timeout", default="")
+    ap.add_argument("--max-texels", default="")
+    ap.add_argument("--commit", default="")
+    ap.add_argument("--load", default="")
+    ap.add_argument("--cpu", default="", help="bash `times` line of the run's children: user and system CPU")
     ap.add_argument("reports", nargs="+")
     a = ap.parse_args()
     models = json.load(open(a.models))
     groups = {m["name"]: group_of(m["survey_section"]) for m in models}
+    groups.update({m["name"] + "@q": group_of(m["survey_section"]) for m in models if m.get("quantized")})
+    preserved = preserved_part(a.out)
     results = load(a.reports)
-    c = Checker(results, groups)
+    c = Checker(only_f32(results), groups)
+    cq = Checker(quantized_where_possible(results), groups)
+    has_q = any("@" in m for k in results for m in results[k]["points"])
 
     L = []
     L.append("# Reproducing the survey's comparison (Sec. 6)\n")
     L.append("Generated by `scripts/reproduce_survey.sh` (do not edit by hand): every number below is a "
              "geometric mean over the maps of a data set (survey Sec. 6.1) of `sphc eval` rows, measured on the "
              "decoded blobs at the input's pixel centres. Sizes are whole blobs (header, config, payload, "
-             "checksum) in bytes, stored as f32 like the survey.\n")
+             "checksum) in bytes, stored as f32 like the survey; models named NAME@q are the same families "
+             "with quantized, range-coded storage (`--precision q`, format version 2).\n")
     inputs = sorted({r["input"] for k in results for r in results[k]["rows"]})
     failed = sum(r["status"] == "failed" for k in results for r in results[k]["rows"])
+    timed_out = sum(r["status"] == "timeout" for k in results for r in results[k]["rows"])
     skipped = sum(r["status"] == "skipped" for k in results for r in results[k]["rows"])
     total = sum(len(results[k]["rows"]) for k in results)
+    texels = (f" Inputs were halved (2x2 box means) to at most {a.max_texels} texels (`--max-texels`), "
+              "so the rows measure against the halved maps." if a.max_texels not in ("", "0") else "")
+    cap = (f" Each row was capped at {a.row_timeout} s of wall time (`--row-timeout`); {timed_out} rows timed out "
+           "and are missing from the means (a mean over fewer maps is marked *)." if a.row_timeout else "")
     L.append(f"Run: {a.maps_per_set} maps per data set, budgets {a.budgets} bytes (mixture families: "
              f"{a.mixture_budgets}), {len(models)} registered families, {total} rows ({skipped} skipped: budget "
-             f"below a model's smallest size; {failed} failed), {a.seconds // 60} min {a.seconds % 60} s wall time "
-             "on a shared 2-core machine. Timings (encode_s, lookup_ns) are wall-clock on that machine and "
-             "noisy; errors and sizes are deterministic.\n")
+             f"below a model's smallest size; {failed} failed; {timed_out} timed out), {a.seconds // 60} min "
+             f"{a.seconds % 60} s wall time on a shared 2-core machine"
+             + (f" (CPU of the run, user and system: {a.cpu}; load average {a.load})" if a.cpu else "")
+             + (f", at commit `{a.commit}`" if a.commit else "") + "." + texels + cap +
+             " Timings (encode_s, lookup_ns) are wall-clock on that machine and noisy; errors and sizes are "
+             "deterministic.\n")
     if a.note:
         L.append(a.note + "\n")
     L.append("Maps: " + ", ".join(f"`{os.path.relpath(i, os.path.dirname(os.path.dirname(i)))}`" for i in inputs) + "\n")
 
     L.append("## The survey's conclusions, checked\n")
-    L.append("| survey | claim | verdict | evidence |\n|---|---|---|---|")
-    for section, claim, v, ev in claims(c):
-        L.append(f"| {section} | {claim} | **{v}** | {ev} |")
+    L.append("Each claim of Sec. 6 and 8 as a test on the geometric means below; the verdict is *reproduced* "
+             "when at least two thirds of the cases support it, *refuted* when at most one third do. First with "
+             "the survey's f32 storage, then with every family in its quantized form where it has one (NAME@q, "
+             "f32 for the others).\n")
+    L.append("| survey | claim | verdict (f32) | evidence (f32) |" + (" verdict, q where possible | evidence, q where possible |" if has_q else "")
+             + "\n|---|---|---|---|" + ("---|---|" if has_q else ""))
+    with_q = claims(cq) if has_q else []
+    for i, (section, claim, v, ev) in enumerate(claims(c)):
+        line = f"| {section} | {claim} | **{v}** | {ev} |"
+        if has_q:
+            line += f" **{with_q[i][2]}** | {with_q[i][3]} |"
+        L.append(line)
     L.append("")
 
     for key in sorted(results, key=lambda k: (k[1] != "sphere", k[0])):
@@ -263,7 +424,9 @@ def main():
         pts = results[key]["points"]
         budgets = c.budgets(key)
         L.append(f"## {data_set}, {domain}\n")
-        L.append(f"![{data_set} {domain}](results/{results[key]['svg']})\n")
+        for svg in results[key]["svgs"]:
+            L.append(f"![{data_set} {domain} {svg}](results/{svg})\n")
+        n_maps = len({r["input"] for r in results[key]["rows"]})
         L.append("Winners per budget (lowest RMSE / highest SSIM among the blobs within the budget):\n")
         L.append("| budget [B] | best RMSE | runner-up | best SSIM |\n|---|---|---|---|")
         for b in budgets:
@@ -281,7 +444,8 @@ def main():
             cells = []
             for b in budgets:
                 p = pts[m].get(b)
-                cells.append("–" if p is None else f"{fmt(p['rmse'])} ({fmt(p['bytes'], 5)})")
+                star = "*" if p is not None and p.get("inputs", n_maps) < n_maps else ""
+                cells.append("–" if p is None else f"{fmt(p['rmse'])}{star} ({fmt(p['bytes'], 5)})")
             L.append(f"| {m} | {groups.get(m, '')} | " + " | ".join(cells) + " |")
         L.append("")
         L.append("SSIM and speed at the largest budget each model reached:\n")
@@ -291,13 +455,16 @@ def main():
             p = pts[m][b]
             L.append(f"| {m} | {fmt(p['bytes'], 5)} | {fmt(p['ssim'], 3)} | {fmt(p['encode_s'], 3)} | "
                      f"{fmt(p['decode_s'], 3)} | {fmt(p['lookup_ns'], 3)} |")
-        fails = [r for r in results[key]["rows"] if r["status"] == "failed"]
+        fails = [r for r in results[key]["rows"] if r["status"] in ("failed", "timeout")]
         if fails:
-            L.append("\nFailed rows:\n")
+            L.append("\nFailed and timed-out rows:\n")
             for r in fails:
-                L.append(f"- `{r['input']}` {r['spec']} {r['budget']} B: {r.get('error', '')}")
+                L.append(f"- `{r['input']}` {r['spec']} {r['budget']} B: {r['status']}: {r.get('error', '')}")
         L.append("")
-    open(a.out, "w").write("\n".join(L) + "\n")
+    text = "\n".join(L) + "\n"
+    if preserved:
+        text += "\n" + preserved
+    open(a.out, "w").write(text)
 
 
 if __name__ == "__main__":
