@@ -7,6 +7,7 @@
 #include <limits>
 
 #include "core/parallel.h"
+#include "grid/cell_walk.h"
 #include "model/registry.h"
 
 namespace sphc {
@@ -95,18 +96,19 @@ Status GridModel::fit_area(const Target& target, const FitOptions& options) {
   };
   // Chunks accumulate into their own arrays only when the grid is small relative to the
   // chunk; otherwise one pass in order keeps memory at O(m).
-  const size_t chunk = std::max<size_t>(65536, 4 * m);
+  const CellWalk walk(target, *this);
+  const size_t chunk_samples = std::max<size_t>(65536, 4 * m);
+  const size_t chunk = (chunk_samples + walk.samples_per_unit() - 1) / walk.samples_per_unit();
   Acc total = parallel_reduce(
-      target.size(), chunk, options.threads, Acc{},
+      walk.unit_count(), chunk, options.threads, Acc{},
       [&](size_t begin, size_t end) {
         Acc a{std::vector<double>(m * c, 0.0), std::vector<double>(m, 0.0)};
-        for (size_t s = begin; s < end; ++s) {
-          const uint32_t cell = this->cell(target.direction(s));
+        walk.walk(begin, end, [&](uint32_t cell, size_t s) {
           const double w = target.solid_angle(s);
           const float* v = target.value(s);
           for (int ch = 0; ch < c; ++ch) a.sum[cell * c + ch] += w * v[ch];
           a.weight[cell] += w;
-        }
+        });
         return a;
       },
       [&](Acc a, const Acc& b) {

@@ -6,6 +6,7 @@
 #include <random>
 
 #include "codec/codec.h"
+#include "grid/cell_walk.h"
 #include "grid/grid_test_util.h"
 #include "target/target.h"
 
@@ -128,6 +129,37 @@ TEST_CASE("every grid model: cell is the support of the largest tap", "[grid]") 
         }
       }
       CHECK(mismatches == 0);
+    }
+  }
+}
+
+// The area fit's tile shortcut (grid/cell_walk.h) gives whole input tiles to one cell when
+// a 3 x 3 probe of their samples agrees. Measured here against cell() per sample on a cube and an
+// equirect input, at budgets where the shortcut is used: the samples assigned differently
+// must be a vanishing fraction (the bulge of a tile edge is second order; the polar grids'
+// scalloped pole cells give a few).
+TEST_CASE("every grid model: the tiled cell walk agrees with cell per sample", "[grid]") {
+  const SphericalImage cube = SphericalImage::cube(256, 1);
+  const SphericalImage equirect = SphericalImage::equirect(768, 384, 1);
+  for (const SphericalImage* image : {&cube, &equirect}) {
+    const Target target(*image, Domain::kSphere);
+    for (const auto& v : all_grid_variants()) {
+      if (v.domain != Domain::kSphere) continue;
+      for (size_t budget : {300u, 2048u}) {
+        auto model = make_grid(v, budget);
+        if (!model) continue;
+        const CellWalk walk(target, *model);
+        INFO(model->spec() << " on a " << image->width() << " x " << image->height() << " input");
+        REQUIRE(walk.tiled());
+        size_t visited = 0, different = 0;
+        walk.walk(0, walk.unit_count(), [&](uint32_t cell, size_t s) {
+          ++visited;
+          different += cell != model->cell(target.direction(s));
+        });
+        CHECK(visited == target.size());
+        UNSCOPED_INFO(different << " of " << visited << " samples differ");
+        CHECK(different * 10000 <= visited);  // measured: 0, and 8 of 393216 for polar-ea near a pole
+      }
     }
   }
 }
