@@ -50,6 +50,13 @@ Result<DecodedBlob> decode_blob(std::span<const uint8_t> bytes) {
     return Status::Corrupt(family->name + " model version " + std::to_string(h.model_version) +
                            " is newer than this build's " + std::to_string(model.value()->model_version()));
   }
+  // A blob carries the lowest version that holds its config (SPEC.md): an older one would
+  // decode to a model that re-encodes to other bytes.
+  if (h.model_version < model.value()->model_version()) {
+    return Status::Corrupt(family->name + " model version " + std::to_string(h.model_version) +
+                           " cannot hold this config, which needs version " +
+                           std::to_string(model.value()->model_version()));
+  }
   format::ByteReader payload(blob->payload, std::string(family->name) + " payload");
   const Status read = model.value()->read_payload(payload);
   if (!read.ok()) return Status::Corrupt(read.message());
