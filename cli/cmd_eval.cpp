@@ -46,6 +46,7 @@ struct EvalCommandOptions {
   int restarts = 1;
   int lookup_directions = 4096;
   double row_timeout = 0;
+  double time_budget = 0;
   size_t max_texels = 0;
   ImageInputOptions image;
 };
@@ -134,6 +135,7 @@ int run_eval(const EvalCommandOptions& o) {
   options.threads = o.threads;
   options.lookup_directions = o.lookup_directions;
   options.row_timeout_s = o.row_timeout;
+  options.time_budget_s = o.time_budget;
   if (const Status valid = eval::validate(options); sweeping && !valid.ok()) {
     spdlog::error("{}", valid.message());
     return kExitUsage;
@@ -235,7 +237,7 @@ int run_eval(const EvalCommandOptions& o) {
   const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   spdlog::info("evaluated {} rows: {} ok, {} skipped (budget below the model's smallest size), {} failed{}, in {}",
                rows.size(), ok, skipped, failed,
-               timed_out ? ", " + std::to_string(timed_out) + " timed out (--row-timeout)" : std::string(),
+               timed_out ? ", " + std::to_string(timed_out) + " timed out" : std::string(),
                human_seconds(seconds));
   if (failed) code = kExitFailed;
 
@@ -297,6 +299,11 @@ Command add_eval_command(CLI::App& app, const GlobalOptions&) {
   sub->add_option("--row-timeout", o->row_timeout,
                   "stop a row after S seconds of wall time and report it as timed out (each row then runs in a child "
                   "process; 0: no cap)")
+      ->capture_default_str()
+      ->check(CLI::NonNegativeNumber);
+  sub->add_option("--time-budget", o->time_budget,
+                  "wall-time budget of the whole sweep in seconds: rows not started by then are reported as timed out, "
+                  "running ones are stopped at it (0: none)")
       ->capture_default_str()
       ->check(CLI::NonNegativeNumber);
   sub->add_option("--max-texels", o->max_texels,

@@ -12,7 +12,10 @@
 # (sphere hemi), PRECISIONS (f32 q: q sweeps the families with a quantized form, reported as
 # NAME@q), ROW_TIMEOUT (30: seconds of wall time per row, `sphc eval --row-timeout`; a row over
 # it is reported as timed out), MAX_TEXELS (131072: inputs are halved by 2x2 box means until they
-# have at most this many texels, `sphc eval --max-texels`; 0 keeps them as read), JOBS (2),
+# have at most this many texels, `sphc eval --max-texels`; 0 keeps them as read), TIME_BUDGET
+# (1080: seconds for all sweeps, `sphc eval --time-budget` per part with what is left; rows not
+# started in time are reported as timed out, so the run ends within about 20 minutes even on a
+# loaded machine), JOBS (2),
 # NOTE (a remark printed in docs/results.md), RESULTS (docs/results.md: the report to write).
 #
 # The time cap: rows are mostly measurement (the spherical SSIM costs ~3.6 us per texel), so the
@@ -35,6 +38,7 @@ SETS=${SETS:-hdr ldr ndf}
 DOMAINS=${DOMAINS:-sphere hemi}
 PRECISIONS=${PRECISIONS:-f32 q}
 ROW_TIMEOUT=${ROW_TIMEOUT:-30}
+TIME_BUDGET=${TIME_BUDGET:-1080}
 MAX_TEXELS=${MAX_TEXELS:-131072}
 JOBS=${JOBS:-2}
 # RESULTS: the report to (re)write; its tables and plots go to results/ beside it. Its part from
@@ -82,17 +86,28 @@ run_part() {  # set domain group budgets precision -> docs/results/<set>-<domain
   mapfile -t maps < <(pick_maps "$set")
   echo "== $(date -u +%T) $set $domain $precision $group: ${#maps[@]} maps, $(( ${#flags[@]} / 2 )) families, budgets $budgets" >&2
   # A failed or timed-out row is reported and recorded; the run goes on (exit 1 is expected then).
+  local left=$(( TIME_BUDGET - ($(date +%s) - START) ))
+  (( left < 1 )) && left=1  # the rows are still listed, as not started
   "$SPHC" eval "${maps[@]}" "${flags[@]}" -b "$budgets" --domain "$domain" --precision "$precision" --jobs "$JOBS" \
-    --row-timeout "$ROW_TIMEOUT" --max-texels "$MAX_TEXELS" --lookup-directions 2048 \
+    --row-timeout "$ROW_TIMEOUT" --time-budget "$left" --max-texels "$MAX_TEXELS" --lookup-directions 2048 \
     --json "$OUT/$set-$domain-$precision-$group.json" || true
 }
+
+# The survey's own setting first (f32 on the sphere, then the hemisphere), the quantized forms
+# after: if the time budget runs out, what is left out is the least central part.
+for precision in $PRECISIONS; do
+  for domain in $DOMAINS; do
+    for set in $SETS; do
+      run_part "$set" "$domain" fast "$BUDGETS" "$precision"
+      run_part "$set" "$domain" mixture "$MIXTURE_BUDGETS" "$precision"
+    done
+  done
+done
 
 reports=()
 for set in $SETS; do
   for domain in $DOMAINS; do
     for precision in $PRECISIONS; do
-      run_part "$set" "$domain" fast "$BUDGETS" "$precision"
-      run_part "$set" "$domain" mixture "$MIXTURE_BUDGETS" "$precision"
       merge=()
       for part in fast mixture; do
         [[ -f "$OUT/$set-$domain-$precision-$part.json" ]] && merge+=(--merge "$OUT/$set-$domain-$precision-$part.json")

@@ -214,7 +214,7 @@ namespace {
 // evaluate_row in a child process (fork: the image is shared copy-on-write, nothing is read
 // again), its row sent back as JSON through a pipe; the child is killed at the deadline.
 SweepRow evaluate_row_capped(const SweepInput& input, const std::string& spec, size_t budget, const SweepOptions& options,
-                             int threads) {
+                             int threads, double cap_s) {
   SweepRow row;
   row.input = input.name;
   row.dataset = input.dataset;
@@ -249,7 +249,7 @@ SweepRow evaluate_row_capped(const SweepInput& input, const std::string& spec, s
   bool timed_out = false;
   char buf[65536];
   while (true) {
-    const double left = options.row_timeout_s - seconds_since(start);
+    const double left = cap_s - seconds_since(start);
     if (left <= 0) {
       timed_out = true;
       break;
@@ -270,7 +270,8 @@ SweepRow evaluate_row_capped(const SweepInput& input, const std::string& spec, s
   }
   if (timed_out) {
     char message[96];
-    std::snprintf(message, sizeof message, "timed out after %.0f s (--row-timeout)", options.row_timeout_s);
+    std::snprintf(message, sizeof message, "timed out after %.3g s (%s)", cap_s,
+                  cap_s < options.row_timeout_s || options.row_timeout_s <= 0 ? "--time-budget" : "--row-timeout");
     row.status = RowStatus::kTimedOut;
     row.error = message;
     return row;
@@ -303,14 +304,35 @@ std::vector<SweepRow> run_sweep(const std::vector<SweepInput>& inputs, const Swe
   const int threads = options.threads > 0 ? options.threads : std::max(1, resolve_threads(0) / jobs);
   std::mutex mutex;
   std::atomic<size_t> next{0};
+  const auto sweep_start = std::chrono::steady_clock::now();
   auto worker = [&] {
     for (size_t c = next++; c < cells.size(); c = next++) {
       const Cell& cell = cells[c];
       const SweepInput& input = inputs[cell.input];
       const std::string& spec = options.specs[cell.spec];
       const size_t budget = options.budgets[cell.budget];
-      SweepRow row = options.row_timeout_s > 0 && input.image ? evaluate_row_capped(input, spec, budget, options, threads)
-                                                              : evaluate_row(input, spec, budget, options, threads);
+      double cap = options.row_timeout_s;
+      bool started = true;
+      if (options.time_budget_s > 0) {
+        const double left = options.time_budget_s - seconds_since(sweep_start);
+        started = left > 0;
+        cap = cap > 0 ? std::min(cap, left) : left;
+      }
+      SweepRow row;
+      if (!started) {
+        row.input = input.name;
+        row.dataset = input.dataset;
+        row.spec = spec;
+        row.budget = budget;
+        row.status = RowStatus::kTimedOut;
+        char message[96];
+        std::snprintf(message, sizeof message, "not started: the sweep's %.3g s ran out (--time-budget)", options.time_budget_s);
+        row.error = message;
+      } else if (cap > 0 && input.image) {
+        row = evaluate_row_capped(input, spec, budget, options, threads, cap);
+      } else {
+        row = evaluate_row(input, spec, budget, options, threads);
+      }
       std::lock_guard<std::mutex> lock(mutex);
       rows[c] = std::move(row);
       if (on_row) on_row(c, rows[c]);

@@ -54,6 +54,10 @@ struct SweepOptions {
   // the row is then reported as timed out and the sweep goes on (a fitting thread cannot be
   // stopped from outside, a process can). 0: rows run in this process, without a cap.
   double row_timeout_s = 0;
+  // > 0: the whole sweep's wall-time budget from the start of run_sweep. Rows not started by
+  // then are reported as timed out ("not started"); rows running then are capped at it (which
+  // runs them in child processes, as row_timeout_s does). 0: no budget.
+  double time_budget_s = 0;
 };
 
 // Checks the options and that every spec builds for the domain at the largest budget; the

@@ -327,3 +327,28 @@ TEST_CASE("encode auto-selection: unreachable targets exit 1, -m auto --max-byte
   CHECK(z["ssim"].get<double>() >= 0.5);
   CHECK(run_sphc("encode " + input + " -m auto -b 500 --max-bytes 700").code == 2);
 }
+
+TEST_CASE("encode -m auto --max-bytes: screened and --exhaustive give the same blob, -v says why each skip", "[eval][cli]") {
+  TempDir dir;
+  const std::string input = std::string(SPHC_SOURCE_DIR) + "/samples/equirect-pmndrs-apartment/apartment.exr";
+  const std::string common = "encode " + input + " -m auto --max-bytes 1024 --candidates cube,healpix:fit=lsq,sh,sh@q --json";
+  auto screened = run_sphc(common + " -v -o " + (dir / "s.sphc"));
+  INFO(screened.err);
+  REQUIRE(screened.code == 0);
+  auto exhaustive = run_sphc(common + " --exhaustive -o " + (dir / "e.sphc"));
+  REQUIRE(exhaustive.code == 0);
+  const auto s = nlohmann::json::parse(screened.out), e = nlohmann::json::parse(exhaustive.out);
+  CHECK(s["selection"]["chosen"]["candidate"] == e["selection"]["chosen"]["candidate"]);
+  CHECK(slurp(dir / "s.sphc") == slurp(dir / "e.sphc"));
+  CHECK(e["selection"]["screen_fits"] == 0);
+  CHECK(s["selection"]["screen_fits"].get<int>() == 4);
+  CHECK(s["selection"]["fits"].get<int>() < e["selection"]["fits"].get<int>());
+  int skipped = 0;
+  for (const auto& c : s["selection"]["candidates"]) {
+    if (c["outcome"] != "cannot win") continue;
+    ++skipped;
+    CHECK(c.contains("screen_rmse"));
+    CHECK(screened.err.find(c["candidate"].get<std::string>() + ": skipped, screened rmse") != std::string::npos);
+  }
+  CHECK(skipped >= 2);
+}

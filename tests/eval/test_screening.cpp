@@ -152,4 +152,13 @@ TEST_CASE("sweep --row-timeout: rows in child processes give the same rows, a ro
   CHECK(std::string(to_string(stopped[0].status)) == "timeout");
   CHECK(stopped[0].error.find("timed out after") != std::string::npos);
   CHECK(seconds < 5);
+  // The sweep's budget: rows not started when it has run out are listed as timed out.
+  options.row_timeout_s = 0;
+  options.time_budget_s = 0.3;
+  options.specs = {"mix:lobes=64", "cube"};
+  const auto budgeted = run_sweep({input}, options);
+  REQUIRE(budgeted.size() == 2);
+  CHECK(budgeted[0].status == RowStatus::kTimedOut);
+  CHECK(budgeted[1].status == RowStatus::kTimedOut);
+  CHECK(budgeted[1].error.find("not started") != std::string::npos);
 }
