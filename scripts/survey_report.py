@@ -386,12 +386,16 @@ def main():
     inputs = sorted({r["input"] for k in results for r in results[k]["rows"]})
     failed = sum(r["status"] == "failed" for k in results for r in results[k]["rows"])
     timed_out = sum(r["status"] == "timeout" for k in results for r in results[k]["rows"])
+    not_started = sum(r["status"] == "timeout" and r.get("error", "").startswith("not started")
+                      for k in results for r in results[k]["rows"])
     skipped = sum(r["status"] == "skipped" for k in results for r in results[k]["rows"])
     total = sum(len(results[k]["rows"]) for k in results)
     texels = (f" Inputs were halved (2x2 box means) to at most {a.max_texels} texels (`--max-texels`), "
               "so the rows measure against the halved maps." if a.max_texels not in ("", "0") else "")
-    cap = (f" Each row was capped at {a.row_timeout} s of wall time (`--row-timeout`); {timed_out} rows timed out "
-           "and are missing from the means (a mean over fewer maps is marked *)." if a.row_timeout else "")
+    cap = (f" Each row was capped at {a.row_timeout} s of wall time (`--row-timeout`) and the sweeps "
+           f"at their time budget (`--time-budget`); {timed_out - not_started} rows timed out and {not_started} were not "
+           "started in time; they are missing from the means (a mean over fewer maps is marked *, a model and size "
+           "without any finished row shows –)." if a.row_timeout else "")
     L.append(f"Run: {a.maps_per_set} maps per data set, budgets {a.budgets} bytes (mixture families: "
              f"{a.mixture_budgets}), {len(models)} registered families, {total} rows ({skipped} skipped: budget "
              f"below a model's smallest size; {failed} failed; {timed_out} timed out), {a.seconds // 60} min "
