@@ -184,13 +184,15 @@ struct LinearAnalysis {
 Status LinearWaveletModel::fit(const Target& target, const FitOptions& options, FitSummary* summary) {
   if (target.channels() != channels()) return Status::Invalid("target has a different channel count than the model");
   if (target.size() == 0) return Status::Invalid("the target has no samples in the domain");
-  // Quantized: one level deeper than the float default. The interpolating analysis leaves an
-  // error floor at sharp peaks set by the finest vertex spacing (blender-sunrise: RMSE 22.2 at
-  // 8 levels at any budget, 14.1 at 9), and the zerotree coder pays almost nothing for the
-  // zero subtrees a deeper tree adds (docs/wavelets.md). Not so for haar, whose cells finer
-  // than the pixels hold only interpolation detail that costs bits (measured worse at +1).
+  // Quantized: two levels deeper than the float default, at most kMaxFitLevels. The
+  // interpolating analysis leaves an error floor at sharp peaks set by the finest vertex
+  // spacing, whatever the storage (blender-sunrise: RMSE 22.2 at 8 levels at any budget, 14.1
+  // at 9; pmndrs-sunset 512 x 256: 0.49 / 0.34 / 0.16 at 7 / 8 / 9 levels at 4 KB), and the
+  // zerotree coder pays almost nothing for the zero subtrees a deeper tree adds
+  // (docs/wavelets.md). Not so for haar, whose cells finer than the pixels hold only
+  // interpolation detail that costs bits (measured worse at +1).
   if (levels_ == 0) {
-    levels_ = quantized() ? std::min(kMaxFitLevels, auto_wavelet_levels(target) + 1) : auto_wavelet_levels(target);
+    levels_ = quantized() ? std::min(kMaxFitLevels, auto_wavelet_levels(target) + 2) : auto_wavelet_levels(target);
   }
   const int ch = channels();
   std::vector<double> vertex(static_cast<size_t>(kVertices) * ch);
