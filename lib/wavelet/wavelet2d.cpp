@@ -381,6 +381,13 @@ Status Wavelet2dModel::fit_quantized(const std::vector<double>& coefficients, Fi
 Status Wavelet2dModel::fit(const Target& target, const FitOptions& options, FitSummary* summary) {
   if (target.channels() != channels()) return Status::Invalid("target has a different channel count than the model");
   if (size_ != 0) {
+    // The payload is at most the budget: refuse before fitting what it cannot pay for.
+    if (quantized() && context().budget != 0 && coefficient_count() > quantized_texel_limit(context().budget)) {
+      return Status::Invalid(spec() + ": " + std::to_string(coefficient_count()) + " texels need a payload of at least " +
+                             std::to_string((coefficient_count() - kMaxTexels + kTexelsPerPayloadByte - 1) / kTexelsPerPayloadByte) +
+                             " bytes (" + std::to_string(kTexelsPerPayloadByte) + " texels per byte beyond 2^20); the budget is " +
+                             std::to_string(context().budget));
+    }
     SPHC_RETURN_IF_ERROR(fit_charts(target, options, summary));
     if (quantized() && coefficient_count() > quantized_texel_limit(2 + coded_.size())) {
       return Status::Invalid(spec() + ": " + std::to_string(coefficient_count()) + " texels need a payload of at least " +
