@@ -297,6 +297,7 @@ Result<Selection> select_model(const SphericalImage& image, const SelectionOptio
     size_t smallest_budget = 0, smallest_bytes = 0;
     std::optional<Screen> screen;  // lowest-error mode: the screen at the ceiling
     std::optional<double> bound;   // its lower bound of the full fit's RMSE, when it is one
+    std::optional<double> order;   // target mode: its screened RMSE at the reference budget
   };
   std::vector<Entry> entries;
   for (const std::string& spec : candidates) {
@@ -336,6 +337,26 @@ Result<Selection> select_model(const SphericalImage& image, const SelectionOptio
       explain("no screening: the input has fewer than " + std::to_string(4 * kScreenTexelsPerByte * ceiling) +
               " texels (a copy at half the resolution needs " + std::to_string(kScreenTexelsPerByte) + " per byte of " +
               std::to_string(ceiling) + ")");
+    }
+  }
+
+  // Target mode: search the candidates in order of their screened RMSE at the largest budget a
+  // copy allows, so that a strong candidate meets the target early and its size caps the search
+  // of the rest (smallest-first would gallop weak candidates up to the ceiling first). The order
+  // changes the work, not the pick (the smallest meeting blob over all candidates).
+  if (!lowest_error && screening && options.target.max_rmse) {
+    const size_t reference = std::min(ceiling, copies.full_texels() / (4 * kScreenTexelsPerByte));
+    if (const SphericalImage* copy = reference > 0 ? copies.for_budget(reference) : nullptr) {
+      for (Entry& e : entries) {
+        if (e.smallest_bytes > reference) continue;
+        auto sc = e.search->screen_at(reference, *copy, copies.full_texels());
+        if (sc.ok()) e.order = sc->rmse;
+      }
+      std::stable_sort(entries.begin(), entries.end(), [](const Entry& a, const Entry& b) {
+        if (a.order.has_value() != b.order.has_value()) return a.order.has_value();
+        return a.order && *a.order < *b.order;
+      });
+      explain("searching the candidates in order of their screened rmse at " + std::to_string(reference) + " bytes");
     }
   }
 

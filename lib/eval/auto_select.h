@@ -28,9 +28,11 @@
 // e.g. a wavelet's default depth) is never skipped on a screen.
 //   - Lowest-error mode: every candidate is screened at the ceiling, full fits go in order of
 //     screened RMSE, and a candidate whose bound exceeds the best full RMSE so far cannot win.
-//   - Target mode (rmse): the gallop runs on the copy first; budgets whose bound misses the
-//     target are not fitted in full, and a candidate whose bound misses it up to the upper
-//     bound cannot win. An ssim target is not bounded this way and is not screened.
+//   - Target mode (rmse): candidates are searched in order of their screened RMSE at the
+//     largest budget a copy allows (a strong one then meets the target early and caps the rest
+//     at its size); the gallop runs on the copy first; budgets whose bound misses the target
+//     are not fitted in full, and a candidate whose bound misses it up to the upper bound
+//     cannot win. An ssim target is not bounded this way and is not screened.
 #pragma once
 
 #include <functional>
