@@ -11,7 +11,7 @@
 # per EM iteration, so larger mixtures would dominate the run), SETS (hdr ldr ndf), DOMAINS
 # (sphere hemi), PRECISIONS (f32 q: q sweeps the families with a quantized form, reported as
 # NAME@q), ROW_TIMEOUT (30: seconds of wall time per row, `sphc eval --row-timeout`; a row over
-# it is reported as timed out), MAX_TEXELS (131072: inputs are halved by 2x2 box means until they
+# it is reported as timed out), MAX_TEXELS (65536: inputs are halved by 2x2 box means until they
 # have at most this many texels, `sphc eval --max-texels`; 0 keeps them as read), TIME_BUDGET
 # (1080: seconds for all sweeps, `sphc eval --time-budget` per part with what is left; rows not
 # started in time are reported as timed out, so the run ends within about 20 minutes even on a
@@ -39,7 +39,7 @@ DOMAINS=${DOMAINS:-sphere hemi}
 PRECISIONS=${PRECISIONS:-f32 q}
 ROW_TIMEOUT=${ROW_TIMEOUT:-30}
 TIME_BUDGET=${TIME_BUDGET:-1080}
-MAX_TEXELS=${MAX_TEXELS:-131072}
+MAX_TEXELS=${MAX_TEXELS:-65536}
 JOBS=${JOBS:-2}
 # RESULTS: the report to (re)write; its tables and plots go to results/ beside it. Its part from
 # "## Against image codecs" on is hand-written and kept verbatim (scripts/survey_report.py).
