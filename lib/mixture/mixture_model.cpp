@@ -96,39 +96,51 @@ Status MixtureModel::fit(const Target& target, const FitOptions& options, FitSum
     sum.termination = r.converged ? "converged" : "max iterations";
     if (r.reseeded > 0) sum.notes.push_back("re-seeded " + std::to_string(r.reseeded) + " degenerate lobes");
   };
-  if (config_.fixed_centers || config_.fitter == Fitter::kLsq) {
-    lobes = fixed_center_lobes(k, n, config_.centers, context().domain);
-    sum.termination = "solved";
-  } else if (config_.fitter == Fitter::kEm) {
-    const FitSamples samples = samples_at_most(target, kEmSamples);
-    const std::vector<double> mass = em_masses(samples);
-    lobes = random_lobes(k, n, samples, options.seed, &mass);
-    em(samples, lobes);
-  } else if (config_.fitter == Fitter::kReduceEm || config_.fitter == Fitter::kWestEm) {
-    const FitSamples samples = samples_at_most(target, kEmSamples);
-    const auto reduced = reduce_mixture(reduction_components(target, kReductionFactor * n), n,
-                                        config_.fitter == Fitter::kReduceEm ? ReductionMethod::kRunnalls : ReductionMethod::kWest);
-    lobes = lobes_from_gaussians(k, reduced, max_sharpness(k, samples.spacing()));
-    if (lobes.size() < static_cast<size_t>(n)) {
-      // Fewer positive samples than lobes (dark or tiny maps): the rest start on a Golden-ratio set.
-      const auto extra = fixed_center_lobes(k, n - static_cast<int>(lobes.size()), Centers::kGolden, context().domain);
-      lobes.insert(lobes.end(), extra.begin(), extra.end());
-      sum.notes.push_back("reduction left " + std::to_string(reduced.size()) + " components");
+  // The configured fitter's geometry for `count` lobes.
+  auto fit_geometry = [&](int count, std::vector<Lobe>& lobes) -> Status {
+    if (config_.fixed_centers || config_.fitter == Fitter::kLsq) {
+      lobes = fixed_center_lobes(k, count, config_.centers, context().domain);
+      sum.termination = "solved";
+    } else if (config_.fitter == Fitter::kEm) {
+      const FitSamples samples = samples_at_most(target, kEmSamples);
+      const std::vector<double> mass = em_masses(samples);
+      lobes = random_lobes(k, count, samples, options.seed, &mass);
+      em(samples, lobes);
+    } else if (config_.fitter == Fitter::kReduceEm || config_.fitter == Fitter::kWestEm) {
+      const FitSamples samples = samples_at_most(target, kEmSamples);
+      const auto reduced = reduce_mixture(reduction_components(target, kReductionFactor * count), count,
+                                          config_.fitter == Fitter::kReduceEm ? ReductionMethod::kRunnalls : ReductionMethod::kWest);
+      lobes = lobes_from_gaussians(k, reduced, max_sharpness(k, samples.spacing()));
+      if (lobes.size() < static_cast<size_t>(count)) {
+        // Fewer positive samples than lobes (dark or tiny maps): the rest start on a Golden-ratio set.
+        const auto extra = fixed_center_lobes(k, count - static_cast<int>(lobes.size()), Centers::kGolden, context().domain);
+        lobes.insert(lobes.end(), extra.begin(), extra.end());
+        sum.notes.push_back("reduction left " + std::to_string(reduced.size()) + " components");
+      }
+      em(samples, lobes);
+    } else {
+      const FitSamples samples = samples_at_most(target, kCeresSamples);
+      mixture_.set_lobes(random_lobes(k, count, samples, options.seed));
+      CeresFitOptions co;
+      co.interleaved = config_.fitter == Fitter::kCeresInterleaved;
+      co.nonneg = config_.nonneg;
+      co.threads = options.threads;
+      if (options.progress) co.progress_fraction = options.progress;
+      SPHC_RETURN_IF_ERROR(fit_ceres(mixture_, samples, co, &sum));
+      lobes = mixture_.lobes();
     }
-    em(samples, lobes);
-  } else {
-    const FitSamples samples = samples_at_most(target, kCeresSamples);
-    mixture_.set_lobes(random_lobes(k, n, samples, options.seed));
-    CeresFitOptions co;
-    co.interleaved = config_.fitter == Fitter::kCeresInterleaved;
-    co.nonneg = config_.nonneg;
-    co.threads = options.threads;
-    if (options.progress) co.progress_fraction = options.progress;
-    SPHC_RETURN_IF_ERROR(fit_ceres(mixture_, samples, co, &sum));
-    lobes = mixture_.lobes();
-  }
+    return Status::Ok();
+  };
+  SPHC_RETURN_IF_ERROR(fit_geometry(n, lobes));
   if (quantized()) {
-    SPHC_RETURN_IF_ERROR(fit_quantized(fine, lobes, options, sum));
+    std::vector<std::vector<Lobe>> geometries = {std::move(lobes)};
+    if (!config_.fixed_centers && config_.lobes_from_budget && context().budget != 0 && n >= 2) {
+      // Also a fit of half the lobes: more EM lobes can fit the pixels worse, which dropping
+      // lobes of the larger fit does not undo (docs/mixture.md, "Quantized storage").
+      geometries.emplace_back();
+      SPHC_RETURN_IF_ERROR(fit_geometry(n / 2, geometries.back()));
+    }
+    SPHC_RETURN_IF_ERROR(fit_quantized(fine, geometries, options, sum));
     if (options.progress) options.progress(1.0);
     return Status::Ok();
   }

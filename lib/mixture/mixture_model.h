@@ -72,11 +72,11 @@ class MixtureModel final : public Model {
  private:
   bool quantized() const { return context().precision == Precision::kQuantized; }
   QuantizedLayout quantized_layout() const;
-  // Quantizes `geometry` (fitted lobes; srbf: ignored, the centres follow the lobe count) and
-  // the amplitudes solved for it, choosing the configuration of lowest error on `fine`
-  // within the budget (mixture_quantized.cpp).
-  Status fit_quantized(const FitSamples& fine, const std::vector<Lobe>& geometry, const FitOptions& options,
-                       FitSummary& summary);
+  // Quantizes one of `geometries` (fitted lobes, possibly of different counts; srbf: ignored,
+  // the centres follow the lobe count) and the amplitudes solved for it, choosing the
+  // configuration of lowest error on `fine` within the budget (mixture_quantized.cpp).
+  Status fit_quantized(const FitSamples& fine, const std::vector<std::vector<Lobe>>& geometries,
+                       const FitOptions& options, FitSummary& summary);
   Status read_quantized(format::ByteReader& r);
 
   MixtureConfig config_;

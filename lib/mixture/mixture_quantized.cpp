@@ -4,7 +4,8 @@
 // over the samples: with the normal equations (gram, rhs) of that geometry it is the
 // quadratic form of lsq.h's AmplitudeSystem. So per geometry the samples are read once, and
 // then every subset of its lobes and every step is measured exactly:
-//   - mix: for each geometry precision (direction bits, sharpness step, frame angle bits) the
+//   - mix: for each fitted geometry (when the budget chose the lobe count: a fit of that count
+//     and one of half of it) and each geometry precision (direction bits, sharpness step, frame angle bits) the
 //     lobes are quantized and the amplitudes refitted by least squares for the quantized
 //     geometry (the refit compensates most of the geometry's error); when the lobe count came
 //     from the budget, the least important lobes (contribution energy G_ii |a_i|^2) are also
@@ -169,8 +170,8 @@ QuantizedLayout MixtureModel::quantized_layout() const {
   return layout;
 }
 
-Status MixtureModel::fit_quantized(const FitSamples& fine, const std::vector<Lobe>& geometry, const FitOptions& options,
-                                   FitSummary& summary) {
+Status MixtureModel::fit_quantized(const FitSamples& fine, const std::vector<std::vector<Lobe>>& geometries,
+                                   const FitOptions& options, FitSummary& summary) {
   const size_t budget = context().budget;
   const bool search = budget != 0;
   const bool fewer = search && config_.lobes_from_budget;
@@ -203,46 +204,48 @@ Status MixtureModel::fit_quantized(const FitSamples& fine, const std::vector<Lob
     std::vector<GeometryPrecision> precisions;
     if (search) precisions.assign(std::begin(kPrecisions), std::end(kPrecisions));
     else precisions.push_back(kDefaultPrecision);
-    for (const GeometryPrecision& p : precisions) {
-      const QuantizedMixture all = quantize_geometry(geometry, config_.kernel, context().domain, p);
-      QuantizedLayout layout = quantized_layout();
-      layout.lobes = static_cast<int>(all.directions.size());
-      Mixture m(config_.kernel, channels());
-      std::vector<Lobe> lobes;
-      for (size_t i = 0; i < all.directions.size(); ++i) lobes.push_back(decode_lobe(all, i, layout));
-      m.set_lobes(std::move(lobes));
-      const AmplitudeSystem system = amplitude_system(m, fine, true, options.threads);
-      auto x = amplitudes_for(system);
-      if (!x.ok()) return x.status();
-      // Lobes by the energy of their contribution, most important first (ties by index).
-      const int n = layout.lobes;
-      std::vector<double> importance(n);
-      for (int i = 0; i < n; ++i) importance[i] = system.gram(i, i) * x.value().row(i).squaredNorm();
-      std::vector<int> ranked(n);
-      std::iota(ranked.begin(), ranked.end(), 0);
-      std::stable_sort(ranked.begin(), ranked.end(), [&](int a, int b) { return importance[a] > importance[b]; });
-      std::vector<int> counts;
-      for (double f : kKeptFractions) {
-        const int k = std::max(1, static_cast<int>(std::lround(f * n)));
-        if (std::find(counts.begin(), counts.end(), k) == counts.end()) counts.push_back(k);
-        if (!fewer) break;
-      }
-      for (int k : counts) {
-        Candidate c;
-        if (k == n) {
-          c.q = all;
-          layout.lobes = n;
-          if (quantize_amplitudes(system, x.value(), layout, config_size(n), budget, &c)) consider(c);
-          continue;
+    for (size_t g = 0; g < geometries.size(); ++g) {
+      for (const GeometryPrecision& p : precisions) {
+        const QuantizedMixture all = quantize_geometry(geometries[g], config_.kernel, context().domain, p);
+        QuantizedLayout layout = quantized_layout();
+        layout.lobes = static_cast<int>(all.directions.size());
+        Mixture m(config_.kernel, channels());
+        std::vector<Lobe> lobes;
+        for (size_t i = 0; i < all.directions.size(); ++i) lobes.push_back(decode_lobe(all, i, layout));
+        m.set_lobes(std::move(lobes));
+        const AmplitudeSystem system = amplitude_system(m, fine, true, options.threads);
+        auto x = amplitudes_for(system);
+        if (!x.ok()) return x.status();
+        // Lobes by the energy of their contribution, most important first (ties by index).
+        const int n = layout.lobes;
+        std::vector<double> importance(n);
+        for (int i = 0; i < n; ++i) importance[i] = system.gram(i, i) * x.value().row(i).squaredNorm();
+        std::vector<int> ranked(n);
+        std::iota(ranked.begin(), ranked.end(), 0);
+        std::stable_sort(ranked.begin(), ranked.end(), [&](int a, int b) { return importance[a] > importance[b]; });
+        std::vector<int> counts;
+        for (double f : kKeptFractions) {
+          const int k = std::max(1, static_cast<int>(std::lround(f * n)));
+          if (std::find(counts.begin(), counts.end(), k) == counts.end()) counts.push_back(k);
+          if (!fewer) break;
         }
-        std::vector<int> keep(ranked.begin(), ranked.begin() + k);
-        std::sort(keep.begin(), keep.end());  // storage order: by centre code
-        const AmplitudeSystem sub = system.subset(keep);
-        auto xs = amplitudes_for(sub);
-        if (!xs.ok()) return xs.status();
-        c.q = subset_geometry(all, keep);
-        layout.lobes = k;
-        if (quantize_amplitudes(sub, xs.value(), layout, config_size(k), budget, &c)) consider(c);
+        for (int k : counts) {
+          Candidate c;
+          if (k == n) {
+            c.q = all;
+            layout.lobes = n;
+            if (quantize_amplitudes(system, x.value(), layout, config_size(n), budget, &c)) consider(c);
+            continue;
+          }
+          std::vector<int> keep(ranked.begin(), ranked.begin() + k);
+          std::sort(keep.begin(), keep.end());  // storage order: by centre code
+          const AmplitudeSystem sub = system.subset(keep);
+          auto xs = amplitudes_for(sub);
+          if (!xs.ok()) return xs.status();
+          c.q = subset_geometry(all, keep);
+          layout.lobes = k;
+          if (quantize_amplitudes(sub, xs.value(), layout, config_size(k), budget, &c)) consider(c);
+        }
       }
     }
   }
