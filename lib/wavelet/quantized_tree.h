@@ -61,10 +61,11 @@ struct QuantizedTreeCode {
 TreeBasis haar_tree_basis(int levels);
 TreeBasis linear_tree_basis(int levels, bool lift);
 
-// Decoders allocate at most this many nodes (a node is ~90 bytes in memory): far above what
-// an honest encoder writes (it refuses steps that would exceed the bound).
+// Decoders allocate at most this many nodes (a node is ~90 bytes in memory). Honest blobs hold
+// 0.4-1.3 nodes per payload byte (measured on apartment and blender-sunrise, 64 B to 8 KB);
+// the encoder refuses steps that would exceed the bound.
 inline constexpr size_t kMaxTreeNodesFloor = 4096;
-inline constexpr size_t kMaxTreeNodesPerByte = 8;
+inline constexpr size_t kMaxTreeNodesPerByte = 4;
 
 // The finest step whose blob fits: `blob_bytes(payload bytes)` is the whole blob's size for a
 // payload of that many bytes (the 2-byte step code included), `budget` 0 means no budget (a
