@@ -48,8 +48,12 @@ OUT=$(dirname "$RESULTS")/results
 mkdir -p "$OUT"
 START=$(date +%s)
 LOAD_START=$(cut -d' ' -f1-3 /proc/loadavg)
-COMMIT=$(git -C "$ROOT" rev-parse --short HEAD 2>/dev/null || echo unknown)
-if [[ -n "$(git -C "$ROOT" status --porcelain --untracked-files=no 2>/dev/null)" ]]; then COMMIT="$COMMIT+uncommitted"; fi
+# COMMIT: what the report names as the code that ran (default: HEAD, +uncommitted when tracked
+# files differ from it; set it when the binary was built from another tree).
+if [[ -z "${COMMIT:-}" ]]; then
+  COMMIT=$(git -C "$ROOT" rev-parse --short HEAD 2>/dev/null || echo unknown)
+  if [[ -n "$(git -C "$ROOT" status --porcelain --untracked-files=no 2>/dev/null)" ]]; then COMMIT="$COMMIT+uncommitted"; fi
+fi
 
 "$SPHC" models --json > "$OUT/models.json"
 

@@ -12,6 +12,7 @@
 
 #include <poll.h>
 #include <signal.h>
+#include <sys/prctl.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -226,6 +227,7 @@ SweepRow evaluate_row_capped(const SweepInput& input, const std::string& spec, s
     return row;
   }
   const auto start = std::chrono::steady_clock::now();
+  const pid_t parent = getpid();
   const pid_t pid = fork();
   if (pid < 0) {
     close(fds[0]);
@@ -234,6 +236,9 @@ SweepRow evaluate_row_capped(const SweepInput& input, const std::string& spec, s
     return row;
   }
   if (pid == 0) {
+    // Dies with the sweep: an interrupted eval leaves no row process behind.
+    prctl(PR_SET_PDEATHSIG, SIGKILL);
+    if (getppid() != parent) _exit(4);  // the parent was gone before the line above
     close(fds[0]);
     const std::string text = row_to_json(evaluate_row(input, spec, budget, options, threads)).dump();
     size_t sent = 0;
