@@ -15,6 +15,7 @@
 // values of bounded size, never to a crash or an unbounded allocation.
 #pragma once
 
+#include <algorithm>
 #include <array>
 #include <cstdint>
 #include <span>
@@ -68,6 +69,32 @@ class IntegerModel {
   uint16_t sign_;
   std::array<uint16_t, kMaxBits + 1> length_;
   std::array<std::array<uint16_t, 3>, kMaxBits + 1> mantissa_;  // top two bits: a 3-node tree
+};
+
+// The two directions of one coding walk: a walk written once as a template over Io calls
+// bit(context, b) and integer(model, v) with the encoder's values; RangeEncoding codes them and
+// returns them, RangeDecoding ignores them and returns what the stream holds, with integers
+// clamped to [lo, hi] so that a hostile stream only decodes to other in-range values.
+struct RangeEncoding {
+  static constexpr bool kEncoding = true;
+  int bit(uint16_t& p, int b) {
+    encoder.encode_bit(p, b);
+    return b;
+  }
+  int32_t integer(IntegerModel& m, int32_t v) {
+    m.encode(encoder, v);
+    return v;
+  }
+  RangeEncoder encoder;
+};
+
+struct RangeDecoding {
+  static constexpr bool kEncoding = false;
+  RangeDecoding(std::span<const uint8_t> bytes, int32_t min, int32_t max) : decoder(bytes), lo(min), hi(max) {}
+  int bit(uint16_t& p, int) { return decoder.decode_bit(p); }
+  int32_t integer(IntegerModel& m, int32_t) { return std::clamp(m.decode(decoder), lo, hi); }
+  RangeDecoder decoder;
+  int32_t lo, hi;
 };
 
 }  // namespace sphc::format

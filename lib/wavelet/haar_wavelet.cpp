@@ -222,20 +222,14 @@ Status HaarWaveletModel::fit(const Target& target, const FitOptions& options, Fi
   if (quantized()) {
     format::ByteWriter config;
     write_config(config);
-    auto code = encode_quantized_tree(shape(), lambda_, dense, budget,
-                                      [&](size_t payload) { return format::blob_size(config.size(), payload); });
-    if (!code.ok()) return Status::Invalid(spec() + ": " + code.status().message());
-    code_ = std::move(code.value());
-    // The model is what the blob decodes to.
-    SPHC_RETURN_IF_ERROR(decode_quantized_tree(shape(), code_, 2 + code_.bytes.size(), lambda_, tree_));
+    std::string note;
+    const Status coded = quantize_tree_within(shape(), dense, config.size(), budget, lambda_, tree_, code_, note);
+    if (!coded.ok()) return Status::Invalid(spec() + ": " + coded.message());
     prepare_synthesis();
     if (summary) {
       summary->method = "Haar analysis (area-weighted) + quantization (zerotree, range coded)";
       summary->termination = "converged";
-      summary->notes.push_back("levels " + std::to_string(levels_) + ", step " +
-                               std::to_string(format::step_from_code(code_.step_code)) + ", " +
-                               std::to_string(tree_.node_count()) + " of " + std::to_string(dense.node_count()) +
-                               " nodes on the paths to nonzero values");
+      summary->notes.push_back(note);
     }
     return Status::Ok();
   }

@@ -9,6 +9,7 @@
 #include <string>
 
 #include "core/colour.h"
+#include "format/blob.h"
 #include "format/quantizer.h"
 #include "format/range_coder.h"
 
@@ -141,29 +142,6 @@ class DenseView {
   std::vector<float> top_, x_, subtree_max_;
   std::vector<uint8_t> flags_;
   const Steps* steps_ = nullptr;
-};
-
-struct Encoding {
-  static constexpr bool kEncoding = true;
-  int bit(uint16_t& p, int b) {
-    encoder.encode_bit(p, b);
-    return b;
-  }
-  int32_t integer(IntegerModel& m, int32_t v) {
-    m.encode(encoder, v);
-    return v;
-  }
-  format::RangeEncoder encoder;
-};
-
-struct Decoding {
-  static constexpr bool kEncoding = false;
-  explicit Decoding(std::span<const uint8_t> bytes) : decoder(bytes) {}
-  int bit(uint16_t& p, int) { return decoder.decode_bit(p); }
-  int32_t integer(IntegerModel& m, int32_t) {
-    return std::clamp(m.decode(decoder), -format::kMaxQuantized, format::kMaxQuantized);
-  }
-  format::RangeDecoder decoder;
 };
 
 // One walk for both directions: encoding reads flags and values from `view`, decoding builds
@@ -313,8 +291,8 @@ Result<QuantizedTreeCode> encode_quantized_tree(const QuantizedTreeShape& shape,
   auto code_at = [&](uint16_t code) -> std::optional<std::vector<uint8_t>> {
     const Steps steps(shape, code);
     view.mark(steps);
-    Encoding io;
-    TreeWalk<Encoding> walk(io, shape, steps, &view, 0);
+    format::RangeEncoding io;
+    TreeWalk<format::RangeEncoding> walk(io, shape, steps, &view, 0);
     walk.run(nullptr, nullptr);
     std::vector<uint8_t> bytes = io.encoder.finish();
     if (walk.nodes() > node_limit(2 + bytes.size())) return std::nullopt;
@@ -357,9 +335,9 @@ Status decode_quantized_tree(const QuantizedTreeShape& shape, const QuantizedTre
   tree = CoefficientTree();
   tree.values_per_node = 3 * shape.channels;
   const Steps steps(shape, code.step_code);
-  Decoding io(code.bytes);
+  format::RangeDecoding io(code.bytes, -format::kMaxQuantized, format::kMaxQuantized);
   const size_t limit = node_limit(payload_bytes);
-  TreeWalk<Decoding> walk(io, shape, steps, nullptr, limit);
+  TreeWalk<format::RangeDecoding> walk(io, shape, steps, nullptr, limit);
   if (!walk.run(&top, &tree)) {
     if (walk.nodes() > limit) {
       return Status::Corrupt("quantized wavelet tree: the stream asks for more than " + std::to_string(limit) +
@@ -368,6 +346,20 @@ Status decode_quantized_tree(const QuantizedTreeShape& shape, const QuantizedTre
     }
     return Status::Corrupt("quantized wavelet tree: a value is beyond float range");
   }
+  return Status::Ok();
+}
+
+Status quantize_tree_within(const QuantizedTreeShape& shape, const DenseTree& dense, size_t config_bytes,
+                            size_t budget, std::vector<float>& top, CoefficientTree& tree, QuantizedTreeCode& code,
+                            std::string& note) {
+  auto coded = encode_quantized_tree(shape, top, dense, budget,
+                                     [&](size_t payload) { return format::blob_size(config_bytes, payload); });
+  if (!coded.ok()) return coded.status();
+  code = std::move(coded.value());
+  SPHC_RETURN_IF_ERROR(decode_quantized_tree(shape, code, 2 + code.bytes.size(), top, tree));
+  note = "levels " + std::to_string(shape.levels) + ", step " + std::to_string(format::step_from_code(code.step_code)) +
+         ", " + std::to_string(tree.node_count()) + " of " + std::to_string(dense.node_count()) +
+         " nodes on the paths to nonzero values";
   return Status::Ok();
 }
 

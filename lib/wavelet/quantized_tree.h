@@ -81,4 +81,12 @@ Result<QuantizedTreeCode> encode_quantized_tree(const QuantizedTreeShape& shape,
 Status decode_quantized_tree(const QuantizedTreeShape& shape, const QuantizedTreeCode& code, size_t payload_bytes,
                              std::vector<float>& top, CoefficientTree& tree);
 
+// The quantized fit of both families: codes `dense` (top values in `top`) at the finest step
+// whose blob, with a config of `config_bytes`, fits `budget`, then decodes the code back into
+// `top` and `tree`, because a quantized model is what its blob decodes to. `note` says the
+// step and how many nodes were kept.
+Status quantize_tree_within(const QuantizedTreeShape& shape, const DenseTree& dense, size_t config_bytes,
+                            size_t budget, std::vector<float>& top, CoefficientTree& tree, QuantizedTreeCode& code,
+                            std::string& note);
+
 }  // namespace sphc

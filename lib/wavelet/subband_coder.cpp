@@ -13,8 +13,6 @@ namespace {
 
 using format::IntegerModel;
 using format::kProbabilityHalf;
-using format::RangeDecoder;
-using format::RangeEncoder;
 
 constexpr int kClasses = 2;
 constexpr int kMaxLog2Size = 11;  // regions up to 2048 x 2048
@@ -52,30 +50,6 @@ std::vector<Band> bands_coarse_to_fine(int n, int levels) {
   }
   return bands;
 }
-
-class Encoding {
- public:
-  static constexpr bool kEncoding = true;
-  int bit(uint16_t& p, int b) {
-    encoder.encode_bit(p, b);
-    return b;
-  }
-  int32_t integer(IntegerModel& m, int32_t v) {
-    m.encode(encoder, v);
-    return v;
-  }
-  RangeEncoder encoder;
-};
-
-class Decoding {
- public:
-  static constexpr bool kEncoding = false;
-  Decoding(std::span<const uint8_t> bytes, int32_t bound) : decoder(bytes), max_magnitude(bound) {}
-  int bit(uint16_t& p, int) { return decoder.decode_bit(p); }
-  int32_t integer(IntegerModel& m, int32_t) { return std::clamp(m.decode(decoder), 0, max_magnitude - 1); }
-  RangeDecoder decoder;
-  int32_t max_magnitude;
-};
 
 template <class Io>
 class SubbandWalk {
@@ -187,8 +161,8 @@ class SubbandWalk {
 std::vector<uint8_t> encode_subbands(const SubbandLayout& layout, std::span<const int32_t> coefficients,
                                      std::span<const uint8_t> plane_class) {
   std::vector<int32_t> q(coefficients.begin(), coefficients.end());  // the walk indexes a mutable plane
-  Encoding io;
-  auto walk = std::make_unique<SubbandWalk<Encoding>>(io, layout, q.data(), plane_class);
+  format::RangeEncoding io;
+  auto walk = std::make_unique<SubbandWalk<format::RangeEncoding>>(io, layout, q.data(), plane_class);
   walk->run(layout.planes);
   return io.encoder.finish();
 }
@@ -196,8 +170,8 @@ std::vector<uint8_t> encode_subbands(const SubbandLayout& layout, std::span<cons
 std::vector<int32_t> decode_subbands(const SubbandLayout& layout, std::span<const uint8_t> bytes,
                                      std::span<const uint8_t> plane_class, int32_t max_magnitude) {
   std::vector<int32_t> q(static_cast<size_t>(layout.planes) * layout.n * layout.n, 0);
-  Decoding io(bytes, max_magnitude);
-  auto walk = std::make_unique<SubbandWalk<Decoding>>(io, layout, q.data(), plane_class);
+  format::RangeDecoding io(bytes, 0, max_magnitude - 1);
+  auto walk = std::make_unique<SubbandWalk<format::RangeDecoding>>(io, layout, q.data(), plane_class);
   walk->run(layout.planes);
   return q;
 }
