@@ -129,6 +129,27 @@ class Checker:
     def keys(self, domain, sets=None):
         return [k for k in sorted(self.results) if k[1] == domain and (sets is None or k[0] in sets)]
 
+    def group_against_rest(self, domain, groups, budget_ok, sets=None, group_wins=True):
+        """Per data set and budget, the best model of `groups` against the best of all the others:
+        (cases supporting the claim that the group wins, or loses when not group_wins, cases,
+        evidence)."""
+        s = t = 0
+        ev = []
+        for key in self.keys(domain, sets):
+            pts = self.results[key]["points"]
+            group = [m for m in pts if self.groups.get(m) in groups]
+            rest = [m for m in pts if self.groups.get(m) not in groups]
+            for b in [b for b in self.budgets(key) if budget_ok(b)]:
+                bg, mg = self.best(key, group, b)
+                br, mr = self.best(key, rest, b)
+                if bg is None or br is None:
+                    continue
+                t += 1
+                s += (bg < br) if group_wins else (bg > br)
+                where = f"{key[0]} " if sets is None or len(sets) > 1 else ""
+                ev.append(f"{where}{b} B: {mg} {fmt(bg)} vs {mr} {fmt(br)}")
+        return s, t, "; ".join(ev)
+
 
 def claims(c):
     out = []
@@ -137,35 +158,12 @@ def claims(c):
         out.append((section, claim, verdict(support, total), f"{support} of {total} cases. " + evidence))
 
     # 1. Mixtures below 1000 bytes.
-    s = t = 0
-    ev = []
-    for key in c.keys("sphere"):
-        mix, other = c.members(key, MIXTURE), [m for m in c.results[key]["points"] if c.groups.get(m) != MIXTURE]
-        for b in [b for b in c.budgets(key) if b <= 1024]:
-            bm, mm = c.best(key, mix, b)
-            bo, mo = c.best(key, other, b)
-            if bm is None or bo is None:
-                continue
-            t += 1
-            s += bm < bo
-            ev.append(f"{key[0]} {b} B: {mm} {fmt(bm)} vs {mo} {fmt(bo)}")
-    add("6.1, 8", "Below 1000 bytes lobe mixture models are the clear winner (RMSE, sphere).", s, t, "; ".join(ev))
+    add("6.1, 8", "Below 1000 bytes lobe mixture models are the clear winner (RMSE, sphere).",
+        *c.group_against_rest("sphere", {MIXTURE}, lambda b: b <= 1024))
 
     # 2. Wavelets for HDR at mid to high sizes.
-    s = t = 0
-    ev = []
-    for key in c.keys("sphere", {"hdr"}):
-        wav, other = c.members(key, WAVELET), [m for m in c.results[key]["points"] if c.groups.get(m) != WAVELET]
-        for b in [b for b in c.budgets(key) if b >= 4096]:
-            bw, mw = c.best(key, wav, b)
-            bo, mo = c.best(key, other, b)
-            if bw is None or bo is None:
-                continue
-            t += 1
-            s += bw < bo
-            ev.append(f"{b} B: {mw} {fmt(bw)} vs {mo} {fmt(bo)}")
-    add("6.1, 8", "In the long run (>= 4 KB) the adaptive wavelets beat everything else for HDR data (RMSE).", s, t,
-        "; ".join(ev))
+    add("6.1, 8", "In the long run (>= 4 KB) the adaptive wavelets beat everything else for HDR data (RMSE).",
+        *c.group_against_rest("sphere", {WAVELET}, lambda b: b >= 4096, sets={"hdr"}))
 
     # 3. Grids very similar.
     ratios = []
@@ -262,35 +260,12 @@ def claims(c):
     add("6.2", "Makhotkin's basis is worse than the other hemispherical bases.", s2, t2, "")
 
     # Wavelets below 1000 bytes (6.1): they cannot compete with the best other model.
-    s = t = 0
-    ev = []
-    for key in c.keys("sphere"):
-        wav, other = c.members(key, WAVELET), [m for m in c.results[key]["points"] if c.groups.get(m) != WAVELET]
-        for b in [b for b in c.budgets(key) if b <= 1024]:
-            bw, mw = c.best(key, wav, b)
-            bo, mo = c.best(key, other, b)
-            if bw is None or bo is None:
-                continue
-            t += 1
-            s += bw > bo
-            ev.append(f"{key[0]} {b} B: {mw} {fmt(bw)} vs {mo} {fmt(bo)}")
-    add("6.1", "The wavelets cannot compete below 1000 bytes (a non-wavelet model has lower RMSE).", s, t, "; ".join(ev))
+    add("6.1", "The wavelets cannot compete below 1000 bytes (a non-wavelet model has lower RMSE).",
+        *c.group_against_rest("sphere", {WAVELET}, lambda b: b <= 1024, group_wins=False))
 
     # Wavelets on LDR at >= 4 KB (6.1): the tree's overhead is too large for uniform data.
-    s = t = 0
-    ev = []
-    for key in c.keys("sphere", {"ldr"}):
-        wav, other = c.members(key, WAVELET), [m for m in c.results[key]["points"] if c.groups.get(m) != WAVELET]
-        for b in [b for b in c.budgets(key) if b >= 4096]:
-            bw, mw = c.best(key, wav, b)
-            bo, mo = c.best(key, other, b)
-            if bw is None or bo is None:
-                continue
-            t += 1
-            s += bw > bo
-            ev.append(f"{b} B: {mw} {fmt(bw)} vs {mo} {fmt(bo)}")
     add("6.1", "On the (uniform) LDR data the wavelets' overhead does not pay: at >= 4 KB another model has lower RMSE.",
-        s, t, "; ".join(ev))
+        *c.group_against_rest("sphere", {WAVELET}, lambda b: b >= 4096, sets={"ldr"}, group_wins=False))
 
     # Fixed-centre SRBF (6.1): not better than the mapping models in general.
     s = t = 0
@@ -332,22 +307,8 @@ def claims(c):
     add("6.2", "HSH is often slightly worse than Zernike and the H-basis.", s, t, "; ".join(ev))
 
     # Mixtures and wavelets give the best compression on the hemisphere too (6.2).
-    s = t = 0
-    ev = []
-    for key in c.keys("hemi"):
-        pts = c.results[key]["points"]
-        good = [m for m in pts if c.groups.get(m) in (MIXTURE, WAVELET)]
-        rest = [m for m in pts if c.groups.get(m) not in (MIXTURE, WAVELET)]
-        for b in [b for b in c.budgets(key) if b <= 1024]:
-            bg, mg = c.best(key, good, b)
-            br, mr = c.best(key, rest, b)
-            if bg is None or br is None:
-                continue
-            t += 1
-            s += bg < br
-            ev.append(f"{key[0]} {b} B: {mg} {fmt(bg)} vs {mr} {fmt(br)}")
-    add("6.2", "On the hemisphere mixtures (and wavelets) again have the best compression at <= 1 KB.", s, t,
-        "; ".join(ev))
+    add("6.2", "On the hemisphere mixtures (and wavelets) again have the best compression at <= 1 KB.",
+        *c.group_against_rest("hemi", {MIXTURE, WAVELET}, lambda b: b <= 1024))
     return out
 
 
