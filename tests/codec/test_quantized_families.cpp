@@ -6,6 +6,7 @@
 #include <cmath>
 #include <random>
 
+#include "sample_maps.h"
 #include "codec/codec.h"
 #include "codec/encode.h"
 #include "core/point_sets.h"
@@ -16,14 +17,7 @@
 namespace sphc {
 namespace {
 
-const SphericalImage& apartment() {
-  static const SphericalImage image = [] {
-    auto read = read_spherical_image(std::string(SPHC_SOURCE_DIR) + "/samples/equirect-pmndrs-apartment/apartment.exr", {});
-    REQUIRE(read.ok());
-    return std::move(read->image);
-  }();
-  return image;
-}
+const SphericalImage& apartment() { return testing::apartment_sample(); }
 
 EncodeResult encode(const std::string& spec, size_t budget, Precision precision, Domain domain = Domain::kSphere) {
   EncodeOptions o;

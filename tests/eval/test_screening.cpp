@@ -6,6 +6,7 @@
 #include <cmath>
 #include <map>
 
+#include "sample_maps.h"
 #include "eval/auto_select.h"
 #include "eval/sweep.h"
 #include "image/downsample.h"
@@ -16,14 +17,7 @@ using namespace sphc::eval;
 
 namespace {
 
-const SphericalImage& apartment() {
-  static const SphericalImage image = [] {
-    auto read = read_spherical_image(std::string(SPHC_SOURCE_DIR) + "/samples/equirect-pmndrs-apartment/apartment.exr", {});
-    REQUIRE(read.ok());
-    return std::move(read->image);
-  }();
-  return image;
-}
+const SphericalImage& apartment() { return testing::apartment_sample(); }
 
 const CandidateReport& report_for(const Selection& s, const std::string& candidate) {
   const auto it = std::find_if(s.ranking.begin(), s.ranking.end(), [&](const CandidateReport& r) { return r.candidate == candidate; });

@@ -7,6 +7,7 @@
 #include <filesystem>
 #include <random>
 
+#include "sample_maps.h"
 #include "codec/codec.h"
 #include "codec/encode.h"
 #include "core/point_sets.h"
@@ -303,9 +304,7 @@ void check_half_bytes(const SphericalImage& image, const std::string& name, cons
 }  // namespace
 
 TEST_CASE("quantized tree reaches the float32 error in at most half the bytes (sample map)", "[wavelet][quantized]") {
-  auto read = read_spherical_image(std::string(SPHC_SOURCE_DIR) + "/samples/equirect-pmndrs-apartment/apartment.exr", {});
-  REQUIRE(read.ok());
-  check_half_bytes(read->image, "apartment", {1024, 8192});
+  check_half_bytes(testing::apartment_sample(), "apartment", {1024, 8192});
 }
 
 TEST_CASE("quantized tree reaches the float32 error in at most half the bytes (HDR data)", "[wavelet][quantized][data]") {
