@@ -1,8 +1,9 @@
 #include "format/range_coder.h"
 
+#include <type_traits>
+
 namespace sphc::format {
 namespace {
-constexpr int kAdaptShift = 5;
 constexpr uint32_t kTop = 1u << 24;
 }  // namespace
 
@@ -20,15 +21,22 @@ void RangeEncoder::shift_low() {
   low_ = (low_ & 0x00FFFFFFu) << 8;
 }
 
-void RangeEncoder::encode_bit(uint16_t& probability, int bit) {
+void RangeEncoder::encode_bit(uint16_t& probability, int bit) { encode_bit(probability, bit, kAdaptShift); }
+
+void RangeEncoder::encode_bit(CountingBit& context, int bit) {
+  encode_bit(context.probability, bit, context.shift());
+  context.count_one();
+}
+
+void RangeEncoder::encode_bit(uint16_t& probability, int bit, int shift) {
   const uint32_t bound = (range_ >> kProbabilityBits) * probability;
   if (bit == 0) {
     range_ = bound;
-    probability = static_cast<uint16_t>(probability + ((kProbabilityOne - probability) >> kAdaptShift));
+    probability = static_cast<uint16_t>(probability + ((kProbabilityOne - probability) >> shift));
   } else {
     low_ += bound;
     range_ -= bound;
-    probability = static_cast<uint16_t>(probability - (probability >> kAdaptShift));
+    probability = static_cast<uint16_t>(probability - (probability >> shift));
   }
   while (range_ < kTop) {
     range_ <<= 8;
@@ -48,6 +56,17 @@ void RangeEncoder::encode_direct(uint32_t value, int bits) {
 }
 
 std::vector<uint8_t> RangeEncoder::finish() {
+  // Any value in [low, low + range) decodes to the same symbols: take the one with the most
+  // trailing zero bits, whose zero bytes are then dropped below (range >= 2^24 here, so at
+  // least three of the four bytes of low go).
+  for (int k = 32; k >= 0; --k) {
+    const uint64_t mask = (uint64_t{1} << k) - 1;
+    const uint64_t rounded = (low_ + mask) & ~mask;
+    if (rounded - low_ < range_) {
+      low_ = rounded;
+      break;
+    }
+  }
   for (int i = 0; i < 5; ++i) shift_low();
   // The first byte is always the initial zero cache; the decoder skips it implicitly.
   out_.erase(out_.begin());
@@ -65,17 +84,25 @@ uint8_t RangeDecoder::next_byte() {
   return pos_ < bytes_.size() ? bytes_[pos_++] : 0;
 }
 
-int RangeDecoder::decode_bit(uint16_t& probability) {
+int RangeDecoder::decode_bit(uint16_t& probability) { return decode_bit(probability, kAdaptShift); }
+
+int RangeDecoder::decode_bit(CountingBit& context) {
+  const int bit = decode_bit(context.probability, context.shift());
+  context.count_one();
+  return bit;
+}
+
+int RangeDecoder::decode_bit(uint16_t& probability, int shift) {
   const uint32_t bound = (range_ >> kProbabilityBits) * probability;
   int bit;
   if (code_ < bound) {
     range_ = bound;
-    probability = static_cast<uint16_t>(probability + ((kProbabilityOne - probability) >> kAdaptShift));
+    probability = static_cast<uint16_t>(probability + ((kProbabilityOne - probability) >> shift));
     bit = 0;
   } else {
     code_ -= bound;
     range_ -= bound;
-    probability = static_cast<uint16_t>(probability - (probability >> kAdaptShift));
+    probability = static_cast<uint16_t>(probability - (probability >> shift));
     bit = 1;
   }
   while (range_ < kTop) {
@@ -103,13 +130,19 @@ uint32_t RangeDecoder::decode_direct(int bits) {
   return value;
 }
 
-void IntegerModel::reset() {
-  zero_ = sign_ = kProbabilityHalf;
-  length_.fill(kProbabilityHalf);
-  for (auto& m : mantissa_) m.fill(kProbabilityHalf);
+template <class Bit>
+void BasicIntegerModel<Bit>::reset() {
+  const Bit fresh = [] {
+    if constexpr (std::is_same_v<Bit, uint16_t>) return kProbabilityHalf;
+    else return Bit{};
+  }();
+  zero_ = sign_ = fresh;
+  length_.fill(fresh);
+  for (auto& m : mantissa_) m.fill(fresh);
 }
 
-void IntegerModel::encode(RangeEncoder& e, int32_t v) {
+template <class Bit>
+void BasicIntegerModel<Bit>::encode(RangeEncoder& e, int32_t v) {
   e.encode_bit(zero_, v != 0);
   if (v == 0) return;
   e.encode_bit(sign_, v < 0);
@@ -128,7 +161,8 @@ void IntegerModel::encode(RangeEncoder& e, int32_t v) {
   if (k > 2) e.encode_direct(magnitude & ((1u << (k - 2)) - 1u), k - 2);
 }
 
-int32_t IntegerModel::decode(RangeDecoder& d) {
+template <class Bit>
+int32_t BasicIntegerModel<Bit>::decode(RangeDecoder& d) {
   if (!d.decode_bit(zero_)) return 0;
   const bool negative = d.decode_bit(sign_);
   int k = 0;
@@ -145,5 +179,8 @@ int32_t IntegerModel::decode(RangeDecoder& d) {
   const int32_t value = static_cast<int32_t>(magnitude & 0x7FFFFFFFu);
   return negative ? -value : value;
 }
+
+template class BasicIntegerModel<uint16_t>;
+template class BasicIntegerModel<CountingBit>;
 
 }  // namespace sphc::format

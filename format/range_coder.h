@@ -17,15 +17,36 @@
 
 #include <algorithm>
 #include <array>
+#include <bit>
 #include <cstdint>
 #include <span>
 #include <vector>
 
 namespace sphc::format {
 
+inline constexpr int kProbabilityBits = 15;
+inline constexpr uint16_t kProbabilityOne = 1u << kProbabilityBits;
+inline constexpr uint16_t kProbabilityHalf = kProbabilityOne / 2;
+inline constexpr int kAdaptShift = 5;  // a uint16_t context moves 1/32 of the way per bit
+
+// A bit context that adapts by its age: the n-th bit it codes moves the probability about
+// 1/(n + 1) of the way (shift bit_width(n)), as a count of the bits seen would, until the
+// shift reaches kAdaptShift. A young context thus learns in a few bits what a fixed-rate one
+// learns in dozens, which is what small payloads with many contexts need.
+struct CountingBit {
+  uint16_t probability = kProbabilityHalf;
+  uint8_t seen = 0;
+  int shift() const { return std::min(kAdaptShift, static_cast<int>(std::bit_width(static_cast<unsigned>(seen) + 1))); }
+  void count_one() {
+    if (seen < 255) ++seen;
+  }
+};
+
 class RangeEncoder {
  public:
   void encode_bit(uint16_t& probability, int bit);
+  void encode_bit(CountingBit& context, int bit);
+  void encode_bit(uint16_t& probability, int bit, int shift);
   void encode_direct(uint32_t value, int bits);  // probability 1/2 each, most significant first
   std::vector<uint8_t> finish();
 
@@ -42,6 +63,8 @@ class RangeDecoder {
  public:
   explicit RangeDecoder(std::span<const uint8_t> bytes);
   int decode_bit(uint16_t& probability);
+  int decode_bit(CountingBit& context);
+  int decode_bit(uint16_t& probability, int shift);
   uint32_t decode_direct(int bits);
 
  private:
@@ -51,25 +74,25 @@ class RangeDecoder {
   uint32_t range_ = 0xFFFFFFFFu, code_ = 0;
 };
 
-inline constexpr int kProbabilityBits = 15;
-inline constexpr uint16_t kProbabilityOne = 1u << kProbabilityBits;
-inline constexpr uint16_t kProbabilityHalf = kProbabilityOne / 2;
-
-// Adaptive contexts of the integer code; magnitudes up to 2^31.
-class IntegerModel {
+// Adaptive contexts of the integer code; magnitudes up to 2^31. Bit: uint16_t (fixed-rate
+// contexts) or CountingBit.
+template <class Bit>
+class BasicIntegerModel {
  public:
-  IntegerModel() { reset(); }
+  BasicIntegerModel() { reset(); }
   void reset();
   void encode(RangeEncoder& e, int32_t v);
   int32_t decode(RangeDecoder& d);
 
  private:
   static constexpr int kMaxBits = 31;
-  uint16_t zero_;
-  uint16_t sign_;
-  std::array<uint16_t, kMaxBits + 1> length_;
-  std::array<std::array<uint16_t, 3>, kMaxBits + 1> mantissa_;  // top two bits: a 3-node tree
+  Bit zero_;
+  Bit sign_;
+  std::array<Bit, kMaxBits + 1> length_;
+  std::array<std::array<Bit, 3>, kMaxBits + 1> mantissa_;  // top two bits: a 3-node tree
 };
+using IntegerModel = BasicIntegerModel<uint16_t>;
+using CountingIntegerModel = BasicIntegerModel<CountingBit>;
 
 // The two directions of one coding walk: a walk written once as a template over Io calls
 // bit(context, b) and integer(model, v) with the encoder's values; RangeEncoding codes them and
@@ -77,11 +100,13 @@ class IntegerModel {
 // clamped to [lo, hi] so that a hostile stream only decodes to other in-range values.
 struct RangeEncoding {
   static constexpr bool kEncoding = true;
-  int bit(uint16_t& p, int b) {
+  template <class Context>
+  int bit(Context& p, int b) {
     encoder.encode_bit(p, b);
     return b;
   }
-  int32_t integer(IntegerModel& m, int32_t v) {
+  template <class Model>
+  int32_t integer(Model& m, int32_t v) {
     m.encode(encoder, v);
     return v;
   }
@@ -91,8 +116,14 @@ struct RangeEncoding {
 struct RangeDecoding {
   static constexpr bool kEncoding = false;
   RangeDecoding(std::span<const uint8_t> bytes, int32_t min, int32_t max) : decoder(bytes), lo(min), hi(max) {}
-  int bit(uint16_t& p, int) { return decoder.decode_bit(p); }
-  int32_t integer(IntegerModel& m, int32_t) { return std::clamp(m.decode(decoder), lo, hi); }
+  template <class Context>
+  int bit(Context& p, int) {
+    return decoder.decode_bit(p);
+  }
+  template <class Model>
+  int32_t integer(Model& m, int32_t) {
+    return std::clamp(m.decode(decoder), lo, hi);
+  }
   RangeDecoder decoder;
   int32_t lo, hi;
 };

@@ -42,6 +42,7 @@ Result<DecodedBlob> decode_blob(std::span<const uint8_t> bytes) {
   context.domain = h.domain;
   context.channels = h.channels;
   context.precision = h.precision;
+  context.blob_model_version = h.model_version;
   format::ByteReader config(blob->config, std::string(family->name) + " config");
   auto model = family->decode(config, context);
   if (!model.ok()) return Status::Corrupt(model.status().message());

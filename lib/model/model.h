@@ -32,6 +32,9 @@ struct ModelContext {
   int channels = 3;
   Precision precision = Precision::kF32;
   size_t budget = 0;
+  // Decoding: the blob's Model_Version, for payload encodings that changed between versions;
+  // 0 when encoding (the newest).
+  uint8_t blob_model_version = 0;
 };
 
 // Progress callback: fraction in [0, 1]. Called from the fitting thread.

@@ -23,14 +23,21 @@ int bucket(int32_t m) { return m == 0 ? 0 : m == 1 ? 1 : m == 2 ? 2 : m <= 4 ? 3
 
 struct Contexts {
   Contexts() {
-    for (auto& c : region)
+    for (auto& c : region_by_parent)
       for (auto& s : c) s.fill(kProbabilityHalf);
     sign.fill(kProbabilityHalf);
   }
-  std::array<std::array<std::array<uint16_t, 2>, kMaxLog2Size + 1>, kClasses> region;
-  // [class][octave + 1, 0 = LL][bucket]
-  std::array<std::array<std::array<IntegerModel, kBuckets>, kMaxOctaves + 1>, kClasses> magnitude;
+  // SubbandContexts::kParent: [class][log2 size][parent], one sign context per class.
+  std::array<std::array<std::array<uint16_t, 2>, kMaxLog2Size + 1>, kClasses> region_by_parent;
   std::array<uint16_t, kClasses> sign;
+  // kNeighbourhood: [class][log2 size][parent][left + up + up-left significant][class-0 plane
+  // significant]; signs by [class][orientation, 3 = LL][signs of left and up, 3 x 3].
+  std::array<std::array<std::array<std::array<std::array<format::CountingBit, 2>, 4>, 2>, kMaxLog2Size + 1>, kClasses>
+      region;
+  std::array<std::array<std::array<format::CountingBit, 9>, 4>, kClasses> sign_by_neighbours;
+  // |q| - 1 by [class][octave + 1, 0 = LL][bucket]: IntegerModel for kParent, else counting.
+  std::array<std::array<std::array<IntegerModel, kBuckets>, kMaxOctaves + 1>, kClasses> magnitude;
+  std::array<std::array<std::array<format::CountingIntegerModel, kBuckets>, kMaxOctaves + 1>, kClasses> magnitude_counting;
 };
 
 // One subband of a plane: origin, side, octave (-1 for LL), orientation (0 x, 1 y, 2 both).
@@ -55,15 +62,19 @@ template <class Io>
 class SubbandWalk {
  public:
   SubbandWalk(Io& io, const SubbandLayout& layout, int32_t* q, std::span<const uint8_t> plane_class)
-      : io_(io), n_(layout.n), levels_(layout.levels), q_(q), class_(plane_class) {
+      : io_(io), n_(layout.n), levels_(layout.levels), contexts_kind_(layout.contexts), q_(q), class_(plane_class) {
     if constexpr (Io::kEncoding) build_prefix(layout.planes);
+    build_pyramid(layout.planes);
   }
 
   void run(int planes) {
     const auto bands = bands_coarse_to_fine(n_, levels_);
     for (size_t b = 0; b < bands.size(); ++b) {
+      int reference = -1;  // the chart's class-0 plane, coded before its class-1 planes
       for (int p = 0; p < planes; ++p) {
         plane_ = p;
+        if (class_[p] == 0) reference = p;
+        reference_ = class_[p] == 0 ? -1 : reference;
         band_ = bands[b];
         code_region(0, 0, band_.size, false);
       }
@@ -100,16 +111,57 @@ class SubbandWalk {
   int parent_origin_x() const { return band_.orientation != 1 ? band_.size / 2 : 0; }
   int parent_origin_y() const { return band_.orientation != 0 ? band_.size / 2 : 0; }
 
-  // Decoded (or, encoding, already coded) values only: both sides see the same.
+  // Significance of every coded region, per plane and log2 size, at the region's absolute
+  // (Mallat layout) coordinates: every subband is a square aligned to its own side, so each of
+  // its quadtree regions is one cell of a level. A region never coded (inside a zero region)
+  // reads 0, which is what it holds. Decoded (or, encoding, already coded) regions only: both
+  // sides see the same. Memory: 1/3 of a byte per coefficient beyond the coefficients' own.
+  void build_pyramid(int planes) {
+    const int log2_n = std::countr_zero(static_cast<unsigned>(n_));
+    level_offset_.assign(static_cast<size_t>(log2_n) + 1, 0);
+    size_t per_plane = 0;
+    for (int l = 0; l <= log2_n; ++l) {
+      level_offset_[l] = per_plane;
+      per_plane += static_cast<size_t>(n_ >> l) * (n_ >> l);
+    }
+    per_plane_ = per_plane;
+    significance_.assign(static_cast<size_t>(planes) * per_plane, 0);
+  }
+  uint8_t& significance(int plane, int log2_size, int x, int y) {
+    const int side = n_ >> log2_size;
+    return significance_[static_cast<size_t>(plane) * per_plane_ + level_offset_[log2_size] +
+                         static_cast<size_t>(y >> log2_size) * side + (x >> log2_size)];
+  }
+
   int parent_significant(int rx, int ry, int size) {
     if (!has_parent()) return 0;
-    const int px = parent_origin_x() + rx / 2, py = parent_origin_y() + ry / 2, ps = std::max(1, size / 2);
-    for (int y = py; y < py + ps; ++y) {
-      for (int x = px; x < px + ps; ++x) {
-        if (at(x, y) != 0) return 1;
-      }
+    const int ps = std::max(1, size / 2);
+    return significance(plane_, std::countr_zero(static_cast<unsigned>(ps)), parent_origin_x() + rx / 2,
+                        parent_origin_y() + ry / 2);
+  }
+
+  int code_region_bit(int rx, int ry, int size, int bit) {
+    const int cls = class_[plane_];
+    const int log2_size = std::countr_zero(static_cast<unsigned>(size));
+    const int parent = parent_significant(rx, ry, size);
+    if (contexts_kind_ == SubbandContexts::kParent) {
+      return io_.bit(contexts_.region_by_parent[cls][std::min(kMaxLog2Size, log2_size)][parent], bit);
     }
-    return 0;
+    const int x = band_.x0 + rx, y = band_.y0 + ry;
+    const int neighbours = (rx > 0 ? significance(plane_, log2_size, x - size, y) : 0) +
+                           (ry > 0 ? significance(plane_, log2_size, x, y - size) : 0) +
+                           (rx > 0 && ry > 0 ? significance(plane_, log2_size, x - size, y - size) : 0);
+    const int reference = reference_ >= 0 ? significance(reference_, log2_size, x, y) : 0;
+    return io_.bit(contexts_.region[cls][std::min(kMaxLog2Size, log2_size)][parent][neighbours][reference], bit);
+  }
+
+  int code_sign(int rx, int ry, int negative) {
+    const int cls = class_[plane_];
+    if (contexts_kind_ == SubbandContexts::kParent) return io_.bit(contexts_.sign[cls], negative);
+    auto sign_of = [](int32_t v) { return v == 0 ? 0 : v > 0 ? 1 : 2; };
+    const int left = rx > 0 ? sign_of(at(band_.x0 + rx - 1, band_.y0 + ry)) : 0;
+    const int up = ry > 0 ? sign_of(at(band_.x0 + rx, band_.y0 + ry - 1)) : 0;
+    return io_.bit(contexts_.sign_by_neighbours[cls][band_.octave < 0 ? 3 : band_.orientation][3 * left + up], negative);
   }
 
   int32_t neighbourhood(int rx, int ry) {
@@ -125,16 +177,18 @@ class SubbandWalk {
     const int cls = class_[plane_];
     int significant = 1;
     if (!known_nonzero) {
-      const int log2_size = std::min(kMaxLog2Size, std::countr_zero(static_cast<unsigned>(size)));
-      uint16_t& p = contexts_.region[cls][log2_size][parent_significant(rx, ry, size)];
-      significant = io_.bit(p, Io::kEncoding ? region_nonzero(band_.x0 + rx, band_.y0 + ry, size) : 0);
+      significant = code_region_bit(rx, ry, size, Io::kEncoding ? region_nonzero(band_.x0 + rx, band_.y0 + ry, size) : 0);
     }
     if (!significant) return false;
+    significance(plane_, std::countr_zero(static_cast<unsigned>(size)), band_.x0 + rx, band_.y0 + ry) = 1;
     if (size == 1) {
       int32_t& v = at(band_.x0 + rx, band_.y0 + ry);
-      IntegerModel& m = contexts_.magnitude[cls][std::min(kMaxOctaves, band_.octave + 1)][bucket(neighbourhood(rx, ry))];
-      const int32_t magnitude = io_.integer(m, Io::kEncoding ? std::abs(v) - 1 : 0) + 1;
-      const int negative = io_.bit(contexts_.sign[cls], v < 0);
+      const int octave = std::min(kMaxOctaves, band_.octave + 1), b = bucket(neighbourhood(rx, ry));
+      const int32_t coded = Io::kEncoding ? std::abs(v) - 1 : 0;
+      const int32_t magnitude = 1 + (contexts_kind_ == SubbandContexts::kParent
+                                         ? io_.integer(contexts_.magnitude[cls][octave][b], coded)
+                                         : io_.integer(contexts_.magnitude_counting[cls][octave][b], coded));
+      const int negative = code_sign(rx, ry, v < 0);
       if constexpr (!Io::kEncoding) v = negative ? -magnitude : magnitude;
       return true;
     }
@@ -148,11 +202,15 @@ class SubbandWalk {
 
   Io& io_;
   int n_, levels_;
+  SubbandContexts contexts_kind_;
   int32_t* q_;
   std::span<const uint8_t> class_;
   std::vector<uint32_t> prefix_;
+  std::vector<uint8_t> significance_;
+  std::vector<size_t> level_offset_;
+  size_t per_plane_ = 0;
   Contexts contexts_;
-  int plane_ = 0;
+  int plane_ = 0, reference_ = -1;
   Band band_{};
 };
 

@@ -80,9 +80,11 @@ class Wavelet2dModel final : public Model {
       : Model(context), map_(map), basis_(basis), size_(size) {}
 
   ModelKind kind() const override { return ModelKind::kWavelet2d; }
-  // Version 2 added the polar map, version 3 quantized charts beyond 2^20 texels; a blob
-  // writes the lowest version that decodes it, for older decoders.
+  // Version 2 added the polar map, version 3 quantized charts beyond 2^20 texels, version 4
+  // the neighbourhood contexts of quantized payloads (subband_coder.h); a blob writes the
+  // lowest version that decodes it, for older decoders.
   uint8_t model_version() const override {
+    if (quantized() && subband_contexts() == SubbandContexts::kNeighbourhood) return 4;
     return coefficient_count() > kMaxTexels ? 3 : map_ == ChartMap::kPolar ? 2 : 1;
   }
   std::string spec() const override {
@@ -144,6 +146,12 @@ class Wavelet2dModel final : public Model {
 
   // Quantized storage.
   int planes() const { return chart_count(map_) * channels(); }
+  // Quantized blobs of versions 1-3 were coded with the parent contexts only.
+  SubbandContexts subband_contexts() const {
+    const uint8_t version = context().blob_model_version;
+    return version != 0 && version < 4 ? SubbandContexts::kParent : SubbandContexts::kNeighbourhood;
+  }
+  SubbandLayout subband_layout() const { return {planes(), size_, levels(), subband_contexts()}; }
   bool opponent() const { return channels() == 3; }
   std::vector<uint8_t> plane_classes() const;
   // Per coefficient position in a chart: the step multiplier 1 / sqrt(subband energy),
@@ -334,7 +342,7 @@ Status Wavelet2dModel::fit_quantized(const std::vector<double>& coefficients, Fi
       largest = std::max(largest, std::fabs(v[ch]) / scale[t]);
     }
   }
-  const SubbandLayout layout{planes(), size_, levels()};
+  const SubbandLayout layout = subband_layout();
   const std::vector<uint8_t> classes = plane_classes();
   format::ByteWriter config;
   write_config(config);
@@ -498,7 +506,7 @@ Status Wavelet2dModel::read_payload(format::ByteReader& r) {
     if (!r.ok()) return r.status();
     const auto bytes = r.take(r.remaining());
     coded_.assign(bytes.begin(), bytes.end());
-    quantized_ = decode_subbands(SubbandLayout{planes(), size_, levels()}, coded_, plane_classes(), format::kMaxQuantized);
+    quantized_ = decode_subbands(subband_layout(), coded_, plane_classes(), format::kMaxQuantized);
     auto grid = make_grid();
     if (!grid.ok()) return Status::Corrupt("wavelet2d: " + grid.status().message());
     grid_ = std::move(grid.value());

@@ -26,7 +26,8 @@ TEST_CASE("decode_blob refuses a model version older than the config needs", "[f
   std::vector<uint8_t> bytes = encoded->blob;
   REQUIRE(decode_blob(bytes).ok());
   constexpr size_t kModelVersionOffset = 6;  // magic (4), format version, model kind
-  REQUIRE(bytes[kModelVersionOffset] == 2);
+  REQUIRE(bytes[kModelVersionOffset] == 4);  // quantized wavelet2d: the neighbourhood contexts
+  // As version 1 the payload reads with the parent contexts, and polar needs version 2.
   bytes[kModelVersionOffset] = 1;
   const uint32_t crc = format::crc32(std::span<const uint8_t>(bytes).first(bytes.size() - 4));
   for (int i = 0; i < 4; ++i) bytes[bytes.size() - 4 + i] = static_cast<uint8_t>(crc >> (8 * i));

@@ -76,3 +76,59 @@ TEST_CASE("the same symbols give the same bytes", "[format][range]") {
   };
   CHECK(encode() == encode());
 }
+
+TEST_CASE("counting bits round-trip and learn a skewed source faster than fixed-rate bits", "[format][range]") {
+  // 64 contexts, 24 bits each, 1 in 16 ones: what a small payload with many contexts sees.
+  std::mt19937 rng(21);
+  std::vector<int> bits(64 * 24);
+  for (auto& b : bits) b = rng() % 16 == 0;
+  auto encode = [&](auto fresh) {
+    RangeEncoder e;
+    std::vector<decltype(fresh)> contexts(64, fresh);
+    for (size_t i = 0; i < bits.size(); ++i) e.encode_bit(contexts[i % 64], bits[i]);
+    return e.finish();
+  };
+  const auto counting = encode(CountingBit{});
+  const auto fixed = encode(kProbabilityHalf);
+  RangeDecoder d(counting);
+  std::vector<CountingBit> contexts(64);
+  for (size_t i = 0; i < bits.size(); ++i) REQUIRE(d.decode_bit(contexts[i % 64]) == bits[i]);
+  INFO("counting " << counting.size() << " B, fixed-rate " << fixed.size() << " B");
+  CHECK(counting.size() < 0.8 * fixed.size());
+  // The shift grows with the age of the context and stops at the fixed rate's.
+  CountingBit c;
+  CHECK(c.shift() == 1);
+  for (int i = 0; i < 40; ++i) c.count_one();
+  CHECK(c.shift() == kAdaptShift);
+}
+
+TEST_CASE("counting integer models round-trip every magnitude class", "[format][range]") {
+  std::vector<int32_t> values = {0, 1, -1, 2, 255, -256, 1 << 20, 2147483647, -2147483647};
+  std::mt19937 rng(4);
+  std::geometric_distribution<int> geo(0.5);
+  for (int i = 0; i < 3000; ++i) values.push_back((rng() & 1 ? 1 : -1) * geo(rng));
+  RangeEncoder e;
+  CountingIntegerModel m;
+  for (int32_t v : values) m.encode(e, v);
+  const auto bytes = e.finish();
+  RangeDecoder d(bytes);
+  CountingIntegerModel n;
+  for (int32_t v : values) REQUIRE(n.decode(d) == v);
+}
+
+TEST_CASE("a stream ends in as few bytes as its symbols need", "[format][range]") {
+  // k equiprobable bits need k / 8 bytes; the flush picks the value of the final interval with
+  // the most trailing zeros, and the decoder reads zeros past the end.
+  std::mt19937 rng(8);
+  for (int k = 1; k <= 96; ++k) {
+    std::vector<int> bits(static_cast<size_t>(k));
+    for (auto& b : bits) b = static_cast<int>(rng() & 1);
+    RangeEncoder e;
+    for (int b : bits) e.encode_direct(static_cast<uint32_t>(b), 1);
+    const auto bytes = e.finish();
+    INFO(k << " bits in " << bytes.size() << " bytes");
+    CHECK(bytes.size() <= static_cast<size_t>((k + 7) / 8 + 1));
+    RangeDecoder d(bytes);
+    for (int b : bits) REQUIRE(d.decode_direct(1) == static_cast<uint32_t>(b));
+  }
+}

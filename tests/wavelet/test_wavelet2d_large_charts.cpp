@@ -74,9 +74,10 @@ TEST_CASE("wavelet2d q: the encoder keeps a 2^21-texel chart only where the payl
     INFO(decoded.status().message());
     REQUIRE(decoded.ok());
     const int size = model->describe()["size"].get<int>();
-    // 1000 B pay for 2^20 + 256 * 1000 texels: not for 2 x 1024^2, so 2 x 512^2 (version 2).
+    // 1000 B pay for 2^20 + 256 * 1000 texels: not for 2 x 1024^2, so 2 x 512^2. (Every new
+    // quantized blob is version 4, which allows both.)
     CHECK(size == (budget == 1000 ? 512 : 1024));
-    CHECK(decoded->header.model_version == (budget == 1000 ? 2 : 3));
+    CHECK(decoded->header.model_version == 4);
   }
   // An explicit size the budget cannot pay for is refused with the reason.
   auto model = make_model("wavelet2d:map=polar,size=1024", 1, 1000, Precision::kQuantized);

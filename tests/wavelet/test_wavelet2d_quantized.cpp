@@ -57,30 +57,32 @@ TEST_CASE("quantizer step codes are exact, monotone and invertible", "[wavelet][
 
 TEST_CASE("subband coder round-trips sparse and dense planes of every size", "[wavelet][quantized]") {
   std::mt19937 rng(5);
+  const std::vector<uint8_t> classes = {0, 1, 1};
   for (int n : {1, 2, 8, 64}) {
     const int levels = std::countr_zero(static_cast<unsigned>(n));
     for (double density : {0.0, 0.01, 0.3, 1.0}) {
-      const SubbandLayout layout{3, n, levels};
       std::vector<int32_t> q(static_cast<size_t>(3) * n * n, 0);
       std::geometric_distribution<int> magnitude(0.3);
       for (auto& v : q) {
         if (std::uniform_real_distribution<double>(0, 1)(rng) < density) v = (rng() & 1 ? 1 : -1) * (1 + magnitude(rng));
       }
       q[0] = 1 << 20;  // a large DC value
-      const std::vector<uint8_t> classes = {0, 1, 1};
-      const auto bytes = encode_subbands(layout, q, classes);
-      INFO("n " << n << " density " << density);
-      CHECK(decode_subbands(layout, bytes, classes, format::kMaxQuantized) == q);
-      if (density == 0.0) CHECK(bytes.size() < 12);  // empty planes cost almost nothing
+      for (SubbandContexts contexts : {SubbandContexts::kParent, SubbandContexts::kNeighbourhood}) {
+        const SubbandLayout layout{3, n, levels, contexts};
+        const auto bytes = encode_subbands(layout, q, classes);
+        INFO("n " << n << " density " << density << " contexts " << static_cast<int>(contexts));
+        CHECK(decode_subbands(layout, bytes, classes, format::kMaxQuantized) == q);
+        if (density == 0.0) CHECK(bytes.size() < 12);  // empty planes cost almost nothing
+      }
     }
   }
 }
 
 TEST_CASE("subband coder: garbage streams decode to bounded values without crashing", "[wavelet][quantized]") {
   std::mt19937 rng(9);
-  const SubbandLayout layout{2, 32, 5};
   const std::vector<uint8_t> classes = {0, 1};
-  for (int trial = 0; trial < 50; ++trial) {
+  for (int trial = 0; trial < 100; ++trial) {
+    const SubbandLayout layout{2, 32, 5, trial % 2 ? SubbandContexts::kParent : SubbandContexts::kNeighbourhood};
     std::vector<uint8_t> junk(static_cast<size_t>(rng() % 300));
     for (auto& b : junk) b = static_cast<uint8_t>(rng());
     const auto q = decode_subbands(layout, junk, classes, 1000);
