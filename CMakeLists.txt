@@ -39,6 +39,7 @@ find_package(spdlog REQUIRED)
 find_package(nlohmann_json REQUIRED)
 
 add_subdirectory(lib/core)
+add_subdirectory(lib/oiio_module)
 add_subdirectory(format)
 add_subdirectory(lib)
 add_subdirectory(cli)

@@ -3,8 +3,6 @@
 // conventions in io_faces.cpp.
 #include "image/io.h"
 
-#include <OpenImageIO/imageio.h>
-
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
@@ -15,6 +13,7 @@
 #include <memory>
 
 #include "image/io_faces.h"
+#include "image/raster_file.h"
 
 namespace sphc {
 
@@ -49,44 +48,41 @@ std::string size_text(int w, int h) { return std::to_string(w) + "x" + std::to_s
 
 // An opened image file and the header facts the readers check before reading any pixel.
 struct OpenedImage {
-  std::unique_ptr<OIIO::ImageInput> input;
+  std::unique_ptr<RasterInput> input;
   int width = 0, height = 0, file_channels = 0;
   std::vector<int> kept_channels;  // which file channels become image channels
-  bool dds_cube = false;           // a DDS cube map, which OIIO exposes as a 1:6 strip
+  bool dds_cube = false;           // a DDS cube map, which OpenImageIO exposes as a 1:6 strip
 };
 
 Result<OpenedImage> open_image(const std::string& path) {
   std::error_code ec;
   if (!fs::exists(path, ec)) return Status::Io(path + ": no such file");
   if (!fs::is_regular_file(path, ec)) return Status::Io(path + ": not a regular file");
+  Result<std::unique_ptr<RasterInput>> input = open_raster(path);
+  if (!input) return input.status();
   OpenedImage opened;
-  opened.input = OIIO::ImageInput::open(path);
-  if (!opened.input) return Status::Io(path + ": cannot read image: " + OIIO::geterror());
-  const OIIO::ImageSpec& spec = opened.input->spec();
+  opened.input = std::move(*input);
+  const RasterHeader& spec = opened.input->header();
   opened.width = spec.width;
   opened.height = spec.height;
-  opened.file_channels = spec.nchannels;
+  opened.file_channels = spec.channels;
   if (spec.depth > 1) return Status::BadImage(path + ": volume images (depth " + std::to_string(spec.depth) + ") are not spherical images");
-  if (spec.width <= 0 || spec.height <= 0 || spec.nchannels <= 0) {
+  if (spec.width <= 0 || spec.height <= 0 || spec.channels <= 0) {
     return Status::BadImage(path + ": empty image (" + size_text(spec.width, spec.height) + ", " +
-                            std::to_string(spec.nchannels) + " channels)");
+                            std::to_string(spec.channels) + " channels)");
   }
   // Alpha is dropped; 3 or more colour channels keep the first three; 2 keep the first.
   std::vector<int> colour;
-  for (int c = 0; c < spec.nchannels; ++c) {
+  for (int c = 0; c < spec.channels; ++c) {
     if (c != spec.alpha_channel) colour.push_back(c);
   }
   if (colour.empty()) colour.push_back(0);  // a lone channel is the data, whatever its name
   colour.resize(colour.size() >= 3 ? 3 : 1);
   opened.kept_channels = colour;
-  const std::string texture_format = spec.get_string_attribute("textureformat");
-  opened.dds_cube = std::string_view(opened.input->format_name()) == "dds" &&
-                    texture_format == "CubeFace Environment";
-  if (opened.dds_cube) {
-    const std::string sides = spec.get_string_attribute("dds:CubeMapSides");
-    if (sides != "+x -x +y -y +z -z") {
-      return Status::BadImage(path + ": DDS cube map with sides \"" + sides + "\"; all six (+x -x +y -y +z -z) are needed");
-    }
+  opened.dds_cube = spec.dds_cube;
+  if (opened.dds_cube && spec.dds_cube_sides != "+x -x +y -y +z -z") {
+    return Status::BadImage(path + ": DDS cube map with sides \"" + spec.dds_cube_sides +
+                            "\"; all six (+x -x +y -y +z -z) are needed");
   }
   return opened;
 }
@@ -98,22 +94,9 @@ Result<RawImage> read_pixels(OpenedImage& opened, const std::string& path) {
   raw.width = opened.width;
   raw.height = opened.height;
   raw.channels = static_cast<int>(opened.kept_channels.size());
-  const size_t pixels = static_cast<size_t>(opened.width) * opened.height;
-  std::vector<float> all(pixels * opened.file_channels);
-  if (!opened.input->read_image(0, 0, 0, opened.file_channels, OIIO::TypeDesc::FLOAT, all.data())) {
-    return Status::Io(path + ": cannot read pixels: " + opened.input->geterror());
-  }
-  opened.input->close();
-  if (raw.channels == opened.file_channels) {
-    raw.data = std::move(all);
-    return raw;
-  }
-  raw.data.resize(pixels * raw.channels);
-  for (size_t p = 0; p < pixels; ++p) {
-    for (int c = 0; c < raw.channels; ++c) {
-      raw.data[p * raw.channels + c] = all[p * opened.file_channels + opened.kept_channels[c]];
-    }
-  }
+  raw.data.resize(static_cast<size_t>(opened.width) * opened.height * raw.channels);
+  SPHC_RETURN_IF_ERROR(opened.input->read(opened.kept_channels, raw.data.data()));
+  opened.input.reset();  // closes the file
   return raw;
 }
 

@@ -1,6 +1,5 @@
 // Writing spherical images and files, always through a temporary file in the destination's
 // folder and a rename, so that a failed write leaves any existing output intact.
-#include <OpenImageIO/imageio.h>
 #include <unistd.h>
 
 #include <algorithm>
@@ -12,6 +11,7 @@
 
 #include "image/io.h"
 #include "image/io_faces.h"
+#include "image/raster_file.h"
 
 namespace sphc {
 
@@ -19,18 +19,16 @@ namespace fs = std::filesystem;
 
 namespace {
 
-enum class SampleFormat { kFloat, kUint8 };
-
 std::string lower(std::string s) {
   for (char& c : s) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
   return s;
 }
 
 // Float formats keep every value; 8-bit formats clamp to [0, 1] and round.
-std::optional<SampleFormat> sample_format_of(const std::string& extension) {
+std::optional<SampleType> sample_type_of(const std::string& extension) {
   const std::string e = lower(extension);
-  if (e == ".exr" || e == ".hdr" || e == ".pfm" || e == ".tif" || e == ".tiff") return SampleFormat::kFloat;
-  if (e == ".png" || e == ".jpg" || e == ".jpeg" || e == ".webp" || e == ".tga" || e == ".bmp") return SampleFormat::kUint8;
+  if (e == ".exr" || e == ".hdr" || e == ".pfm" || e == ".tif" || e == ".tiff") return SampleType::kFloat;
+  if (e == ".png" || e == ".jpg" || e == ".jpeg" || e == ".webp" || e == ".tga" || e == ".bmp") return SampleType::kUint8;
   return std::nullopt;
 }
 
@@ -68,43 +66,28 @@ Status commit(const fs::path& temporary, const fs::path& target) {
 // Writes `raw` to a temporary file next to `target`; returns its path.
 Result<fs::path> write_raw_temporary(const RawImage& raw, const fs::path& target) {
   const std::string extension = target.extension().string();
-  const std::optional<SampleFormat> format = sample_format_of(extension);
-  if (!format) {
+  const std::optional<SampleType> type = sample_type_of(extension);
+  if (!type) {
     return Status::Invalid(target.string() + ": unknown image extension \"" + extension +
                            "\" (exr, hdr, pfm, tif: float; png, jpg, webp, tga, bmp: 8-bit)");
   }
   SPHC_RETURN_IF_ERROR(check_destination(target));
   const fs::path temporary = temporary_path(target);
-  std::unique_ptr<OIIO::ImageOutput> out = OIIO::ImageOutput::create(target.string());
-  if (!out) return Status::Io(target.string() + ": no writer for this format: " + OIIO::geterror());
-  OIIO::ImageSpec spec(raw.width, raw.height, raw.channels,
-                       *format == SampleFormat::kFloat ? OIIO::TypeDesc::FLOAT : OIIO::TypeDesc::UINT8);
-  if (raw.channels == 1) spec.channelnames = {"Y"};
   std::vector<uint8_t> bytes;
   const void* pixels = raw.data.data();
-  OIIO::TypeDesc pixel_type = OIIO::TypeDesc::FLOAT;
-  if (*format == SampleFormat::kUint8) {
+  if (*type == SampleType::kUint8) {
     bytes.resize(raw.data.size());
     for (size_t k = 0; k < raw.data.size(); ++k) {
       const float v = std::isnan(raw.data[k]) ? 0.0f : std::clamp(raw.data[k], 0.0f, 1.0f);
       bytes[k] = static_cast<uint8_t>(std::lround(v * 255.0f));
     }
     pixels = bytes.data();
-    pixel_type = OIIO::TypeDesc::UINT8;
   }
-  std::error_code ec;
-  if (!out->open(temporary.string(), spec)) {
-    const std::string error = out->geterror();
+  const Status written = write_raster(temporary.string(), raw.width, raw.height, raw.channels, *type, pixels);
+  if (!written) {
+    std::error_code ec;
     fs::remove(temporary, ec);
-    return Status::Io(target.string() + ": cannot write: " + error);
-  }
-  const bool written = out->write_image(pixel_type, pixels);
-  const std::string write_error = written ? std::string() : out->geterror();
-  const bool closed = out->close();
-  if (!written || !closed) {
-    const std::string error = written ? out->geterror() : write_error;
-    fs::remove(temporary, ec);
-    return Status::Io(target.string() + ": write failed: " + error);
+    return written.WithContext(target.string());
   }
   return temporary;
 }
