@@ -7,8 +7,9 @@ file(GLOB_RECURSE SPHC_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR
 add_executable(sphc_tests ${SPHC_TEST_SOURCES})
 target_include_directories(sphc_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(sphc_tests PRIVATE sphc::lib Catch2::Catch2 OpenImageIO::OpenImageIO sphc_warnings)
-# Imath's half is the reference for core/half.h (tests/core/test_half.cpp).
-target_link_libraries(sphc_tests PRIVATE Imath::Imath)
+# Imath's half is the reference for core/half.h (tests/core/test_half.cpp); OpenEXR writes the
+# EXR variants the backends are compared on (tests/image/test_io_backends.cpp).
+target_link_libraries(sphc_tests PRIVATE Imath::Imath OpenEXR::OpenEXR)
 target_compile_definitions(sphc_tests PRIVATE
   SPHC_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
   SPHC_BINARY="$<TARGET_FILE:sphc>")
