@@ -34,6 +34,10 @@ find_package(Eigen3 REQUIRED NO_MODULE)
 find_package(Ceres REQUIRED)
 find_package(OpenImageIO REQUIRED)
 find_package(OpenEXR REQUIRED)
+# libdeflate inflates ZIP-compressed EXR scanlines (lib/image/exr_zip_scanlines.h); Debian's
+# package ships only a pkg-config file.
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(libdeflate REQUIRED IMPORTED_TARGET libdeflate)
 find_package(CLI11 REQUIRED)
 find_package(spdlog REQUIRED)
 find_package(nlohmann_json REQUIRED)

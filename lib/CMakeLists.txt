@@ -15,7 +15,7 @@ add_library(sphc::lib ALIAS sphc_lib)
 target_include_directories(sphc_lib PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(sphc_lib
   PUBLIC sphc::core sphc::format nlohmann_json::nlohmann_json Eigen3::Eigen
-  PRIVATE sphc_warnings OpenEXR::OpenEXR Ceres::ceres Threads::Threads ${CMAKE_DL_LIBS})
+  PRIVATE sphc_warnings OpenEXR::OpenEXR OpenEXR::OpenEXRCore PkgConfig::libdeflate Ceres::ceres Threads::Threads ${CMAKE_DL_LIBS})
 # Every format but EXR is read through the OpenImageIO module, dlopen()ed on first use
 # (image/oiio_module.h); its build-tree path is the last place looked, so the CLI and the tests
 # find it without installing.

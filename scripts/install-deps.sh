@@ -5,7 +5,7 @@ set -euo pipefail
 
 packages=(
   build-essential cmake ninja-build pkg-config
-  libopenimageio-dev openimageio-tools libopenexr-dev
+  libopenimageio-dev openimageio-tools libopenexr-dev libdeflate-dev
   # Debian's OpenImageIO CMake config references OpenCV's headers.
   libopencv-core-dev
   libceres-dev libeigen3-dev

@@ -19,6 +19,8 @@
 #include <thread>
 #include <vector>
 
+#include "image/exr_zip_scanlines.h"
+
 namespace sphc {
 
 namespace {
@@ -62,22 +64,14 @@ class ExrInput final : public RasterInput {
   ExrInput(std::string path, std::unique_ptr<Imf::InputFile> file, std::vector<ChannelKey> channels, RasterHeader header)
       : path_(std::move(path)), file_(std::move(file)), channels_(std::move(channels)) {
     header_ = std::move(header);
+    const Imf::Header& h = file_->header();
+    zip_scanlines_ = !h.hasTileDescription() &&
+                     (h.compression() == Imf::ZIP_COMPRESSION || h.compression() == Imf::ZIPS_COMPRESSION);
   }
 
   Status read(std::span<const int> wanted, float* out) override {
-    const Imath::Box2i window = file_->header().dataWindow();
-    const size_t count = wanted.size(), pixel_stride = count * sizeof(float);
-    Imf::FrameBuffer frame;
-    for (size_t k = 0; k < count; ++k) {
-      frame.insert(channels_[wanted[k]].name,
-                   Imf::Slice::Make(Imf::FLOAT, out + k, window, pixel_stride, pixel_stride * header_.width));
-    }
-    try {
-      file_->setFrameBuffer(frame);
-      file_->readPixels(window.min.y, window.max.y);
-    } catch (const std::exception& e) {
-      return Status::Io(path_ + ": cannot read pixels: " + e.what());
-    }
+    const size_t count = wanted.size();
+    SPHC_RETURN_IF_ERROR(zip_scanlines_ ? read_zip_scanlines(wanted, out) : read_through_input_file(wanted, out));
     // OpenEXR converts uint to float as is; integer samples are scaled to [0, 1] like every
     // other integer format (and as OpenImageIO does).
     const size_t samples = static_cast<size_t>(header_.width) * header_.height * count;
@@ -90,9 +84,33 @@ class ExrInput final : public RasterInput {
   }
 
  private:
+  Status read_zip_scanlines(std::span<const int> wanted, float* out) {
+    std::vector<std::string> names;
+    for (int c : wanted) names.push_back(channels_[c].name);
+    return read_exr_zip_scanlines(path_, names, header_.width, out);
+  }
+
+  Status read_through_input_file(std::span<const int> wanted, float* out) {
+    const Imath::Box2i window = file_->header().dataWindow();
+    const size_t pixel_stride = wanted.size() * sizeof(float);
+    Imf::FrameBuffer frame;
+    for (size_t k = 0; k < wanted.size(); ++k) {
+      frame.insert(channels_[wanted[k]].name,
+                   Imf::Slice::Make(Imf::FLOAT, out + k, window, pixel_stride, pixel_stride * header_.width));
+    }
+    try {
+      file_->setFrameBuffer(frame);
+      file_->readPixels(window.min.y, window.max.y);
+    } catch (const std::exception& e) {
+      return Status::Io(path_ + ": cannot read pixels: " + e.what());
+    }
+    return Status::Ok();
+  }
+
   std::string path_;
   std::unique_ptr<Imf::InputFile> file_;
   std::vector<ChannelKey> channels_;  // in OpenImageIO's order
+  bool zip_scanlines_ = false;        // the common case, read by exr_zip_scanlines.h
 };
 
 // Names of `channels` channels as OpenImageIO gives them by default (one channel: "Y").

@@ -37,10 +37,19 @@ struct ExrSpec {
   int width = 16, height = 8;
   int x0 = 0, y0 = 0;           // data window origin; the display window stays at (0, 0)
   bool tiled = false, mipmapped = false;
+  Imf::Compression compression = Imf::ZIP_COMPRESSION;  // ZIP and ZIPS scanlines take the fast path
+  bool noise = false;  // values zlib cannot compress, so the chunks are stored as they are
 };
 
 // A distinct value per channel and pixel, negative and above 1 for floats, near 2^32 for uint.
 double test_value(int c, int x, int y) { return (c + 1) * 0.75 + x * 0.125 - y * 0.5; }
+double noise_value(int c, int x, int y) {
+  uint32_t h = static_cast<uint32_t>(c * 73856093 ^ x * 19349663 ^ y * 83492791);
+  h ^= h >> 13;
+  h *= 0x5bd1e995u;
+  h ^= h >> 15;
+  return (static_cast<double>(h) / 4294967296.0 - 0.5) * 1e4;
+}
 
 // The samples of one channel in the data window, as `type` stored them.
 std::vector<char> channel_samples(const ExrSpec& spec, int c, int width, int height) {
@@ -48,7 +57,7 @@ std::vector<char> channel_samples(const ExrSpec& spec, int c, int width, int hei
   std::vector<char> out(static_cast<size_t>(width) * height * bytes);
   for (int y = 0; y < height; ++y) {
     for (int x = 0; x < width; ++x) {
-      const double v = test_value(c, x, y);
+      const double v = spec.noise ? noise_value(c, x, y) : test_value(c, x, y);
       char* p = &out[(static_cast<size_t>(y) * width + x) * bytes];
       if (spec.type == Imf::HALF) {
         const uint16_t bits = Imath::half(static_cast<float>(v)).bits();
@@ -69,6 +78,7 @@ void write_test_exr(const std::string& path, const ExrSpec& spec) {
   const Imath::Box2i data(Imath::V2i(spec.x0, spec.y0), Imath::V2i(spec.x0 + spec.width - 1, spec.y0 + spec.height - 1));
   const Imath::Box2i display(Imath::V2i(0, 0), Imath::V2i(spec.width + 9, spec.height + 3));
   Imf::Header header(display, data);
+  header.compression() = spec.compression;
   for (const std::string& name : spec.names) header.channels().insert(name, Imf::Channel(spec.type));
   auto frame_for = [&](int width, int height, const Imath::Box2i& window, std::vector<std::vector<char>>& storage) {
     Imf::FrameBuffer frame;
@@ -139,6 +149,10 @@ TEST_CASE("EXR read through OpenEXR matches the OpenImageIO module: types, chann
       {"tiled mipmapped half", {{"R", "G", "B", "A"}, Imf::HALF, 16, 8, 0, 0, true, true}, 3},
       {"data window offset", {{"R", "G", "B"}, Imf::FLOAT, 16, 8, 5, -3}, -1},
       {"tiled data window offset", {{"R", "G", "B"}, Imf::HALF, 12, 6, -2, 7, true}, -1},
+      {"zips half RGBA", {{"R", "G", "B", "A"}, Imf::HALF, 16, 8, 0, 0, false, false, Imf::ZIPS_COMPRESSION}, 3},
+      {"piz float", {{"R", "G", "B"}, Imf::FLOAT, 16, 8, 1, 1, false, false, Imf::PIZ_COMPRESSION}, -1},
+      {"uncompressed half", {{"Y"}, Imf::HALF, 16, 8, 0, 0, false, false, Imf::NO_COMPRESSION}, -1},
+      {"incompressible zip float", {{"R", "G", "B"}, Imf::FLOAT, 64, 32, 0, 0, false, false, Imf::ZIP_COMPRESSION, true}, -1},
   };
   for (const Case& c : cases) {
     INFO(c.what);
@@ -163,7 +177,7 @@ TEST_CASE("EXR read through OpenEXR matches the OpenImageIO module: types, chann
     CHECK(same_bits(mine, theirs));
     // And what was stored: the first data-window pixel of the first channel in OpenImageIO's
     // order, and the last pixel.
-    if (c.spec.type == Imf::FLOAT) {
+    if (c.spec.type == Imf::FLOAT && !c.spec.noise) {
       CHECK(mine[0] == static_cast<float>(test_value(c.first, 0, 0)));
       CHECK(mine[mine.size() - a.channels] ==
             static_cast<float>(test_value(c.first, c.spec.width - 1, c.spec.height - 1)));
