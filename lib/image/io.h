@@ -1,4 +1,15 @@
-// Reading and writing spherical images through OpenImageIO.
+// Reading and writing spherical images.
+//
+// Files: EXR (recognized by its magic number when reading, by ".exr" when writing) is read and
+// written in-process through OpenEXR (image/exr_file.h; ZIP scanlines, the common HDR file,
+// inflated with libdeflate in parallel). Every other format (PNG, JPEG, HDR, TIFF, DDS, ...) goes
+// through OpenImageIO in a separate module, libsphc_oiio.so, dlopen()ed on first use
+// (image/oiio_module.h says where it is looked for; SPHC_OIIO_MODULE overrides): sphc itself
+// links no OpenImageIO, so a process that only touches EXR starts without its ~260 libraries.
+// Both backends sit behind one reader (image/raster_file.h: header, then float pixels of chosen
+// channels), so the layouts below are one code path; EXR reads give exactly the pixels
+// OpenImageIO gives (tests/image/test_io_backends.cpp). Without the module, non-EXR files are an
+// error naming the file and the module.
 //
 // Layouts (detected from the file count and aspect ratio unless given):
 //   faces     a folder (or any one face file) of six files named by a known convention:
@@ -10,8 +21,9 @@
 // Face files follow the OpenGL cube-map convention (y up, left-handed view from inside); every
 // layout's orientation against the internal z-up frame is documented in docs/layouts.md.
 //
-// Values: float and half files are read as stored (linear). 8- and 16-bit files are read as
-// stored and scaled to [0, 1]: no sRGB decoding (the survey's LDR error is on stored values).
+// Values: float and half files are read as stored (linear). 8- and 16-bit files (and EXR's
+// 32-bit uint channels) are read as stored and scaled to [0, 1]: no sRGB decoding (the survey's
+// LDR error is on stored values). EXR: part 0, its data window (the display window is ignored).
 // Alpha is dropped; 1 and 3 channels are kept; 2 channels keep the first.
 // Negative texels are kept (the real HDR maps have some). NaN/Inf texels are an error naming
 // the file and the first bad pixel, unless NonFinite::kReplace: NaN -> 0, +-Inf -> the largest
