@@ -13,4 +13,16 @@ struct Tap {
 // The most taps any grid interpolation produces (bilinear: 4, barycentric: 3).
 inline constexpr int kMaxTaps = 8;
 
+// A point of an interpolation in local form: the patch (a region interpolated by one list of
+// values, named by the interpolation: e.g. a chart and the lower texel of a bilinear square)
+// and the local coordinates (fx, fy) in it, in which the weights are bilinear (or affine).
+struct LocalPoint {
+  struct Patch {
+    int chart = 0, i = 0, j = 0;
+    bool operator==(const Patch&) const = default;
+  };
+  Patch patch;
+  double fx = 0, fy = 0;
+};
+
 }  // namespace sphc

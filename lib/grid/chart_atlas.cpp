@@ -77,11 +77,16 @@ uint32_t TexelAtlas::ghost(int chart, int i, int j) const {
   return g[2 * height_ + width_ + i];
 }
 
-int TexelAtlas::taps_at(const ChartPoint& p, Tap* out) const {
+LocalPoint TexelAtlas::local_point(const ChartPoint& p) const {
   const double x = std::clamp(p.x, 0.0, 1.0) * width_ - 0.5, y = std::clamp(p.y, 0.0, 1.0) * height_ - 0.5;
   const int i0 = std::min(static_cast<int>(std::floor(x)), width_ - 1);
   const int j0 = std::min(static_cast<int>(std::floor(y)), height_ - 1);
-  const double fx = x - i0, fy = y - j0;
+  return {{p.chart, i0, j0}, x - i0, y - j0};
+}
+
+int TexelAtlas::local_taps(const LocalPoint& p, Tap* out) const {
+  const int i0 = p.patch.i, j0 = p.patch.j;
+  const double fx = p.fx, fy = p.fy;
   const double w[4] = {(1 - fx) * (1 - fy), fx * (1 - fy), (1 - fx) * fy, fx * fy};
   int count = 0;
   double shared = 0;
@@ -91,20 +96,20 @@ int TexelAtlas::taps_at(const ChartPoint& p, Tap* out) const {
     uint32_t t;
     if (out_i && out_j) {
       const int corner = (i >= width_ ? 1 : 0) | (j >= height_ ? 2 : 0);
-      t = diagonals_.empty() ? kNoTexel : diagonals_[4 * static_cast<size_t>(p.chart) + corner];
+      t = diagonals_.empty() ? kNoTexel : diagonals_[4 * static_cast<size_t>(p.patch.chart) + corner];
       if (t == kNoTexel) {
         // Clamped borders: the corner texel; seamless three-texel corners: shared equally.
         shared += w[k];
         continue;
       }
     } else if (out_i || out_j) {
-      t = ghost(p.chart, i, j);
+      t = ghost(p.patch.chart, i, j);
     } else {
-      t = index(p.chart, i, j);
+      t = index(p.patch.chart, i, j);
     }
     out[count++] = Tap{t, w[k]};
   }
-  if (shared > 0) {
+  if (shared != 0) {  // not > 0: the weights stay bilinear beyond the patch (local_taps)
     for (int k = 0; k < count; ++k) out[k].weight += shared / count;
   }
   return count;

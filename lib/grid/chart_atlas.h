@@ -58,7 +58,12 @@ class TexelAtlas {
   }
   // Bilinear taps (at most 4) at a direction or at a chart point; weights >= 0, sum 1.
   int taps(const Vec3& d, Tap* out) const { return taps_at(mapping_->locate(d), out); }
-  int taps_at(const ChartPoint& p, Tap* out) const;
+  int taps_at(const ChartPoint& p, Tap* out) const { return local_taps(local_point(p), out); }
+  // The same in local form (core/tap.h): patch (chart, i0, j0), the lower texel of the bilinear
+  // square holding p (i0 in [-1, width - 1], j0 likewise), and (fx, fy) in it. local_taps()
+  // evaluates the patch's bilinear weights at any (fx, fy), also beyond [0, 1].
+  LocalPoint local_point(const ChartPoint& p) const;
+  int local_taps(const LocalPoint& p, Tap* out) const;
   // The texel (p.chart, *i, *j) of p's largest bilinear tap, i.e. the texel holding p, with
   // taps_at()'s tie rule (the lower texel on a shared texel border). False where that tap lies
   // beyond the chart (p exactly on the chart's low border); callers then resolve it with taps.

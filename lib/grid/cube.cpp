@@ -18,6 +18,11 @@ class CubeModel final : public GridModel {
   std::string spec() const override { return "cube:size=" + std::to_string(size_) + ",fit=" + fit_name(); }
   size_t support_count() const override { return 6ull * size_ * size_; }
   int taps(const Vec3& d, Tap* out) const override { return cube_bilinear_taps(size_, d, out); }
+  bool local_point(const Vec3& d, LocalPoint* p) const override {
+    *p = cube_local_point(size_, d);
+    return true;
+  }
+  int local_taps(const LocalPoint& p, Tap* out) const override { return cube_local_taps(size_, p, out); }
   // cube_bilinear_taps' largest tap without resolving the taps beyond the face edges.
   uint32_t cell(const Vec3& d) const override {
     const CubeCoord c = cube_coord(d);

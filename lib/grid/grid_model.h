@@ -42,6 +42,14 @@ class GridModel : public Model {
   virtual size_t support_count() const = 0;
   // The interpolation at d: writes up to kMaxTaps taps whose weights sum to 1, returns the count.
   virtual int taps(const Vec3& d, Tap* out) const = 0;
+  // The interpolation in local form (core/tap.h), for fits that walk the input in blocks
+  // (grid/least_squares.h). Where local_point(d, &p) holds, taps(d) are local_taps(p); within
+  // one patch local_taps() has fixed indices and weights bilinear in (fx, fy), by one formula
+  // that also holds beyond the patch, so the weights anywhere in a patch follow from those at
+  // its four unit corners (fx, fy in {0, 1}). False where the model has no local form at d
+  // (the hemisphere pair's blend band); such samples take taps().
+  virtual bool local_point(const Vec3& d, LocalPoint* p) const = 0;
+  virtual int local_taps(const LocalPoint& p, Tap* out) const = 0;
   // The support whose cell holds d: the support of d's largest tap (ties: the first of taps()).
   // The default evaluates taps(); overrides must return the same support (the family test
   // checks it) and exist only to be faster.

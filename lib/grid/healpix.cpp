@@ -149,8 +149,14 @@ class HealpixModel final : public GridModel {
   ModelKind kind() const override { return ModelKind::kHealpix; }
   std::string spec() const override { return "healpix:nside=" + std::to_string(nside_) + ",fit=" + fit_name(); }
   size_t support_count() const override { return atlas_.texel_count(); }
-  int taps(const Vec3& d, Tap* out) const override {
-    const int count = atlas_.taps(d, out);
+  int taps(const Vec3& d, Tap* out) const override { return local_taps(atlas_.local_point(mapping_.locate(d)), out); }
+  bool local_point(const Vec3& d, LocalPoint* p) const override {
+    *p = atlas_.local_point(mapping_.locate(d));
+    return true;
+  }
+  // The atlas's taps, renumbered from face order to RING order.
+  int local_taps(const LocalPoint& p, Tap* out) const override {
+    const int count = atlas_.local_taps(p, out);
     const size_t per_face = static_cast<size_t>(nside_) * nside_;
     for (int k = 0; k < count; ++k) {
       const uint32_t t = out[k].index;

@@ -148,6 +148,15 @@ class HemiModel final : public GridModel {
     }
     return count;
   }
+  // Outside the sphere's blend band the taps are one chart's: its local form; none in the band.
+  bool local_point(const Vec3& d, LocalPoint* p) const override {
+    if (mapping_.chart_count() == 2 && std::abs(d.z) < 1.0 / size_) return false;
+    ChartPoint c = mapping_.locate(d);
+    if (mapping_.chart_count() == 2) c.chart = d.z > 0 ? 0 : 1;
+    *p = atlas_.local_point(c);
+    return true;
+  }
+  int local_taps(const LocalPoint& p, Tap* out) const override { return atlas_.local_taps(p, out); }
   // Outside the sphere's blend band the taps are one chart's: its largest tap.
   uint32_t cell(const Vec3& d) const override {
     if (mapping_.chart_count() == 1) return atlas_cell(atlas_, mapping_.locate(d), d);

@@ -78,6 +78,11 @@ class OctaModel final : public GridModel {
   std::string spec() const override { return "octa:size=" + std::to_string(size_) + ",fit=" + fit_name(); }
   size_t support_count() const override { return atlas_.texel_count(); }
   int taps(const Vec3& d, Tap* out) const override { return atlas_.taps(d, out); }
+  bool local_point(const Vec3& d, LocalPoint* p) const override {
+    *p = atlas_.local_point(mapping_.locate(d));
+    return true;
+  }
+  int local_taps(const LocalPoint& p, Tap* out) const override { return atlas_.local_taps(p, out); }
   uint32_t cell(const Vec3& d) const override { return atlas_cell(atlas_, mapping_.locate(d), d); }
   Vec3 support_direction(size_t index) const override { return atlas_.texel_direction(index); }
   void write_config(format::ByteWriter& w) const override { w.varint(static_cast<uint64_t>(size_)); }

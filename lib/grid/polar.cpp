@@ -42,35 +42,53 @@ class PolarModel final : public GridModel, private ChartMapping {
   size_t support_count() const override { return texels() + (hemi_ ? 1 : 2); }
 
   int taps(const Vec3& d, Tap* out) const override {
+    LocalPoint p;
+    local_point(d, &p);
+    return local_taps(p, out);
+  }
+  // Patches (0, ia, j): ia is the column of the lower tap (wrapped), j the lower row, or -1 for
+  // the band between the north pole and the first row, rows for the band between the last row
+  // and the south pole (the horizon band on the hemisphere). In the pole bands fy is the row's
+  // share, linear in the row coordinate.
+  bool local_point(const Vec3& d, LocalPoint* out) const override {
     const ChartPoint p = locate(d);
     const double x = p.x * columns_ - 0.5, y = p.y * rows_ - 0.5;
     const int i0 = static_cast<int>(std::floor(x));
+    const int ia = (i0 + columns_) % columns_;
     const double fx = x - i0;
-    const int ia = (i0 + columns_) % columns_, ib = (i0 + 1) % columns_;
-    auto row = [&](int j, double w, Tap* t) {
-      t[0] = Tap{static_cast<uint32_t>(j * columns_ + ia), w * (1 - fx)};
-      t[1] = Tap{static_cast<uint32_t>(j * columns_ + ib), w * fx};
+    if (y < 0) {
+      *out = {{0, ia, -1}, fx, (y + 0.5) / 0.5};
+    } else if (y > rows_ - 1 || rows_ == 1) {
+      *out = {{0, ia, rows_}, fx, (rows_ - 0.5 - y) / 0.5};
+    } else {
+      const int j0 = std::min(static_cast<int>(std::floor(y)), rows_ - 2);
+      *out = {{0, ia, j0}, fx, y - j0};
+    }
+    return true;
+  }
+  int local_taps(const LocalPoint& p, Tap* out) const override {
+    const int ia = p.patch.i, ib = (ia + 1) % columns_, j = p.patch.j;
+    const double fx = p.fx, fy = p.fy;
+    auto row = [&](int r, double w, Tap* t) {
+      t[0] = Tap{static_cast<uint32_t>(r * columns_ + ia), w * (1 - fx)};
+      t[1] = Tap{static_cast<uint32_t>(r * columns_ + ib), w * fx};
     };
-    if (y < 0) {  // between the north pole and the first row
-      const double s = (y + 0.5) / 0.5;
-      row(0, s, out);
-      out[2] = Tap{static_cast<uint32_t>(texels()), 1 - s};
+    if (j < 0) {
+      row(0, fy, out);
+      out[2] = Tap{static_cast<uint32_t>(texels()), 1 - fy};
       return 3;
     }
-    if (y > rows_ - 1 || rows_ == 1) {
+    if (j >= rows_) {
       if (hemi_) {  // the horizon row: clamp
         row(rows_ - 1, 1.0, out);
         return 2;
       }
-      const double s = (rows_ - 0.5 - y) / 0.5;
-      row(rows_ - 1, s, out);
-      out[2] = Tap{static_cast<uint32_t>(texels() + 1), 1 - s};
+      row(rows_ - 1, fy, out);
+      out[2] = Tap{static_cast<uint32_t>(texels() + 1), 1 - fy};
       return 3;
     }
-    const int j0 = std::min(static_cast<int>(std::floor(y)), rows_ - 2);
-    const double fy = y - j0;
-    row(j0, 1 - fy, out);
-    row(j0 + 1, fy, out + 2);
+    row(j, 1 - fy, out);
+    row(j + 1, fy, out + 2);
     return 4;
   }
 

@@ -161,16 +161,25 @@ class TriangleMapModel final : public GridModel {
     return best;
   }
 
-  // The small triangle holding d: face t, its three grid vertices and barycentric weights.
+  // The small triangle of a local point: face t, its three grid vertices and barycentric weights.
   struct Corners {
     int t;
     int x[3], y[3];
     double w[3];
   };
-  Corners corners(const Vec3& d) const {
+  static Corners corners(const LocalPoint& p) {
+    const int t = p.patch.chart / 2, x = p.patch.i, y = p.patch.j;
+    const double s = p.fx, u = p.fy;
+    if (p.patch.chart % 2) return {t, {x + 1, x + 1, x}, {y + 1, y, y + 1}, {s + u - 1, 1 - u, 1 - s}};
+    return {t, {x, x + 1, x}, {y, y, y + 1}, {1 - s - u, s, u}};
+  }
+
+  // Patches (2 t + upper, x, y): the lower or upper small triangle of cell (x, y) of face t,
+  // with (fx, fy) = (X - x, Y - y) for the face-grid point (X, Y) = (alpha, beta) n; the
+  // barycentric weights are affine in them.
+  bool local_point(const Vec3& d, LocalPoint* out) const override {
     double alpha, beta;
-    Corners c;
-    c.t = face_of(d, &alpha, &beta);
+    const int t = face_of(d, &alpha, &beta);
     const double X = alpha * n_, Y = beta * n_;
     int x = std::min(static_cast<int>(X), n_ - 1), y = std::min(static_cast<int>(Y), n_ - 1);
     double s = X - x, u = Y - y;
@@ -178,23 +187,26 @@ class TriangleMapModel final : public GridModel {
       x = n_ - 1 - y;
       s = X - x;
     }
-    if (s + u > 1 && x + y <= n_ - 2) {  // upper triangle of the cell
-      c = {c.t, {x + 1, x + 1, x}, {y + 1, y, y + 1}, {s + u - 1, 1 - u, 1 - s}};
-    } else {
-      u = std::min(u, 1 - s);
-      c = {c.t, {x, x + 1, x}, {y, y, y + 1}, {1 - s - u, s, u}};
-    }
-    return c;
+    const bool upper = s + u > 1 && x + y <= n_ - 2;
+    if (!upper) u = std::min(u, 1 - s);
+    *out = {{2 * t + (upper ? 1 : 0), x, y}, s, u};
+    return true;
   }
-
-  int taps(const Vec3& d, Tap* out) const override {
-    const Corners c = corners(d);
+  int local_taps(const LocalPoint& p, Tap* out) const override {
+    const Corners c = corners(p);
     for (int k = 0; k < 3; ++k) out[k] = Tap{address(c.t, c.x[k], c.y[k]), c.w[k]};
     return 3;
   }
+  int taps(const Vec3& d, Tap* out) const override {
+    LocalPoint p;
+    local_point(d, &p);
+    return local_taps(p, out);
+  }
   // The largest tap with one address() instead of three.
   uint32_t cell(const Vec3& d) const override {
-    const Corners c = corners(d);
+    LocalPoint p;
+    local_point(d, &p);
+    const Corners c = corners(p);
     const int k = c.w[1] > c.w[0] ? (c.w[2] > c.w[1] ? 2 : 1) : (c.w[2] > c.w[0] ? 2 : 0);
     return address(c.t, c.x[k], c.y[k]);
   }

@@ -63,11 +63,16 @@ CubeTexel cube_wrap_texel(int n, int face, int i, int j) {
   return {c.face, std::min(n - 1, static_cast<int>(c.u * n)), std::min(n - 1, static_cast<int>(c.v * n))};
 }
 
-int cube_bilinear_taps(int n, const Vec3& d, Tap* taps) {
+LocalPoint cube_local_point(int n, const Vec3& d) {
   const CubeCoord c = cube_coord(d);
   const double x = c.u * n - 0.5, y = c.v * n - 0.5;
   const int i0 = static_cast<int>(std::floor(x)), j0 = static_cast<int>(std::floor(y));
-  const double fx = x - i0, fy = y - j0;
+  return {{c.face, i0, j0}, x - i0, y - j0};
+}
+
+int cube_local_taps(int n, const LocalPoint& p, Tap* taps) {
+  const int face = p.patch.chart, i0 = p.patch.i, j0 = p.patch.j;
+  const double fx = p.fx, fy = p.fy;
   const int di[4] = {0, 1, 0, 1}, dj[4] = {0, 0, 1, 1};
   const double w[4] = {(1 - fx) * (1 - fy), fx * (1 - fy), (1 - fx) * fy, fx * fy};
   int count = 0;
@@ -79,14 +84,16 @@ int cube_bilinear_taps(int n, const Vec3& d, Tap* taps) {
       corner_weight = w[k];  // the mean of the three texels meeting at the corner
       continue;
     }
-    CubeTexel t{c.face, i, j};
-    if (out_i || out_j) t = cube_wrap_texel(n, c.face, i, j);
+    CubeTexel t{face, i, j};
+    if (out_i || out_j) t = cube_wrap_texel(n, face, i, j);
     taps[count++] = Tap{static_cast<uint32_t>((static_cast<size_t>(t.face) * n + t.j) * n + t.i), w[k]};
   }
-  if (corner_weight > 0) {
+  if (corner_weight != 0) {
     for (int k = 0; k < count; ++k) taps[k].weight += corner_weight / count;
   }
   return count;
 }
+
+int cube_bilinear_taps(int n, const Vec3& d, Tap* taps) { return cube_local_taps(n, cube_local_point(n, d), taps); }
 
 }  // namespace sphc

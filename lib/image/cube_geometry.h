@@ -33,6 +33,11 @@ double cube_texel_solid_angle(int n, int i, int j);
 // Written as taps into texel indices (face * n * n + j * n + i); returns the number of taps
 // (at most 4; a corner texel's weight is spread over its three texels).
 int cube_bilinear_taps(int n, const Vec3& d, Tap* taps);
+// The same in local form (core/tap.h): patch (face, i0, j0), the lower texel of the bilinear
+// square holding d (i0, j0 in [-1, n - 1]), and (fx, fy) in it; cube_bilinear_taps(n, d) is
+// cube_local_taps(n, cube_local_point(n, d)), and the weights are bilinear in (fx, fy).
+LocalPoint cube_local_point(int n, const Vec3& d);
+int cube_local_taps(int n, const LocalPoint& p, Tap* taps);
 
 // The neighbour texel of (face, i, j) where i or j (not both) lies one step outside [0, n).
 struct CubeTexel {

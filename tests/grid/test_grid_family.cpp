@@ -133,6 +133,64 @@ TEST_CASE("every grid model: cell is the support of the largest tap", "[grid]") 
   }
 }
 
+// The local form (GridModel::local_point, local_taps) is what the least-squares fit's block
+// sums rely on: it must give taps() exactly, with the patch's indices, and weights that are
+// bilinear in (fx, fy) by one formula, also beyond the patch (a block's samples can leave its
+// patch by the bulge of its edges).
+TEST_CASE("every grid model: the local form gives the taps, bilinear in each patch", "[grid]") {
+  std::mt19937_64 rng(4);
+  auto dirs = special_directions();
+  for (int k = 0; k < 3000; ++k) dirs.push_back(random_direction(rng));
+  for (const SphericalImage& image : {SphericalImage::cube(32, 1), SphericalImage::equirect(128, 64, 1)}) {
+    for (size_t p = 0; p < image.pixel_count(); ++p) dirs.push_back(image.pixel_direction(p));
+  }
+  std::uniform_real_distribution<double> local(-0.25, 1.25);
+  for (const auto& v : all_grid_variants()) {
+    for (size_t budget : {300u, 4096u}) {
+      auto model = make_grid(v, budget);
+      if (!model) continue;
+      INFO(model->spec() << " on the " << to_string(v.domain));
+      size_t with_local_form = 0, wrong_taps = 0, not_bilinear = 0;
+      for (Vec3 d : dirs) {
+        if (!in_domain(v.domain, d)) d.z = -d.z;
+        LocalPoint p;
+        if (!model->local_point(d, &p)) continue;
+        ++with_local_form;
+        Tap exact[kMaxTaps], t[kMaxTaps];
+        const int n = model->taps(d, exact);
+        bool same = model->local_taps(p, t) == n;
+        for (int k = 0; same && k < n; ++k) same = t[k].index == exact[k].index && std::abs(t[k].weight - exact[k].weight) < 1e-12;
+        wrong_taps += same ? 0 : 1;
+        Tap corner[4][kMaxTaps];
+        bool bilinear = true;
+        for (int c = 0; c < 4; ++c) {
+          const int count = model->local_taps({p.patch, static_cast<double>(c & 1), static_cast<double>(c >> 1)}, corner[c]);
+          bilinear = bilinear && count == n;
+        }
+        for (int trial = 0; bilinear && trial < 4; ++trial) {
+          const LocalPoint q{p.patch, local(rng), local(rng)};
+          const double phi[4] = {(1 - q.fx) * (1 - q.fy), q.fx * (1 - q.fy), (1 - q.fx) * q.fy, q.fx * q.fy};
+          bilinear = model->local_taps(q, t) == n;
+          for (int k = 0; bilinear && k < n; ++k) {
+            double w = 0;
+            for (int c = 0; c < 4; ++c) {
+              bilinear = bilinear && corner[c][k].index == exact[k].index;
+              w += phi[c] * corner[c][k].weight;
+            }
+            bilinear = bilinear && t[k].index == exact[k].index && std::abs(t[k].weight - w) < 1e-12;
+          }
+        }
+        not_bilinear += bilinear ? 0 : 1;
+      }
+      CHECK(wrong_taps == 0);
+      CHECK(not_bilinear == 0);
+      // Only the hemisphere pair's blend band around the equator (|z| < 1/n) has no local form.
+      if (v.spec.rfind("hemi", 0) == 0 && v.domain == Domain::kSphere) CHECK(with_local_form * 10 >= dirs.size() * 7);
+      else CHECK(with_local_form == dirs.size());
+    }
+  }
+}
+
 // The area fit's block shortcut (grid/cell_walk.h) gives whole input blocks to one cell when
 // their corners and centre agree. Measured here against cell() per sample on a cube and an
 // equirect input, at budgets where the shortcut is used: the samples assigned differently
