@@ -1,13 +1,12 @@
 #include "grid/grid_model.h"
 
-#include <Eigen/Sparse>
-#include <Eigen/SparseCholesky>
 #include <algorithm>
 #include <cmath>
 #include <limits>
 
 #include "core/parallel.h"
 #include "grid/cell_walk.h"
+#include "grid/least_squares.h"
 #include "model/registry.h"
 
 namespace sphc {
@@ -131,87 +130,8 @@ Status GridModel::fit_area(const Target& target, const FitOptions& options) {
 }
 
 Status GridModel::fit_least_squares(const Target& target, const FitOptions& options, FitSummary* summary) {
-  const size_t m = support_count();
-  const int c = channels();
-  // Rows of A^T A as small (column, value) lists: an interpolation couples only neighbours.
-  std::vector<std::vector<std::pair<uint32_t, double>>> rows(m);
-  std::vector<double> rhs(m * c, 0.0);
-  // Consecutive samples mostly have the same taps (an input row crosses a cell in many
-  // samples): their products go into a dense block, added to the rows when the taps change,
-  // so the row search runs once per run of samples instead of n^2 times per sample.
-  uint32_t block_index[kMaxTaps];
-  int block_n = 0;
-  double block[kMaxTaps][kMaxTaps];
-  std::vector<double> block_rhs(static_cast<size_t>(kMaxTaps) * c);
-  auto flush = [&] {
-    for (int a = 0; a < block_n; ++a) {
-      auto& row = rows[block_index[a]];
-      for (int b = 0; b < block_n; ++b) {
-        auto it = std::find_if(row.begin(), row.end(), [&](const auto& e) { return e.first == block_index[b]; });
-        if (it == row.end()) row.emplace_back(block_index[b], block[a][b]);
-        else it->second += block[a][b];
-      }
-      for (int ch = 0; ch < c; ++ch) rhs[block_index[a] * c + ch] += block_rhs[a * c + ch];
-    }
-  };
-  Tap t[kMaxTaps];
-  for (size_t s = 0; s < target.size(); ++s) {
-    const int n = taps(target.direction(s), t);
-    bool same = n == block_n;
-    for (int a = 0; same && a < n; ++a) same = t[a].index == block_index[a];
-    if (!same) {
-      flush();
-      block_n = n;
-      for (int a = 0; a < n; ++a) {
-        block_index[a] = t[a].index;
-        std::fill(block[a], block[a] + n, 0.0);
-      }
-      std::fill(block_rhs.begin(), block_rhs.end(), 0.0);
-    }
-    const float* v = target.value(s);
-    for (int a = 0; a < n; ++a) {
-      for (int b = 0; b < n; ++b) block[a][b] += t[a].weight * t[b].weight;
-      for (int ch = 0; ch < c; ++ch) block_rhs[a * c + ch] += t[a].weight * v[ch];
-    }
-  }
-  flush();
-  // Regularization: eps times the graph Laplacian of the coupling pattern, plus a tiny ridge so
-  // that supports no sample reaches are still determined (pulled to their neighbours).
-  double mean_diag = 0;
-  for (size_t i = 0; i < m; ++i) {
-    for (const auto& e : rows[i]) {
-      if (e.first == i) mean_diag += e.second;
-    }
-  }
-  mean_diag = std::max(mean_diag / static_cast<double>(m), 1e-12);
-  const double eps = 1e-6 * mean_diag;
-  std::vector<Eigen::Triplet<double>> triplets;
-  for (size_t i = 0; i < m; ++i) {
-    double degree = 0;
-    for (const auto& [j, w] : rows[i]) {
-      triplets.emplace_back(static_cast<int>(i), static_cast<int>(j), w);
-      if (j != i) {
-        triplets.emplace_back(static_cast<int>(i), static_cast<int>(j), -eps);
-        degree += eps;
-      }
-    }
-    triplets.emplace_back(static_cast<int>(i), static_cast<int>(i), degree + 1e-3 * eps);
-  }
-  Eigen::SparseMatrix<double> normal(static_cast<int>(m), static_cast<int>(m));
-  normal.setFromTriplets(triplets.begin(), triplets.end());
-  // The ridge pulls towards the area fit, not towards zero.
-  Eigen::SimplicialLDLT<Eigen::SparseMatrix<double>> solver;
-  solver.compute(normal);
-  if (solver.info() != Eigen::Success) return Status::Numerical("least-squares grid fit: factorization failed");
-  for (int ch = 0; ch < c; ++ch) {
-    Eigen::VectorXd b(static_cast<int>(m));
-    for (size_t i = 0; i < m; ++i) b[static_cast<int>(i)] = rhs[i * c + ch] + 1e-3 * eps * values_[i * c + ch];
-    const Eigen::VectorXd x = solver.solve(b);
-    if (solver.info() != Eigen::Success || !x.allFinite()) {
-      return Status::Numerical("least-squares grid fit: solve failed");
-    }
-    for (size_t i = 0; i < m; ++i) values_[i * c + ch] = static_cast<float>(x[static_cast<int>(i)]);
-  }
+  // values_ holds the area fit: the ridge target.
+  SPHC_RETURN_IF_ERROR(least_squares_values(target, *this, TapEvaluation::kBlocks, options.threads, values_));
   if (summary) summary->method = "least squares (sparse LDLT)";
   return Status::Ok();
 }

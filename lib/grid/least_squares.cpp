@@ -1,0 +1,431 @@
+#include "grid/least_squares.h"
+
+#include <Eigen/Sparse>
+#include <Eigen/SparseCholesky>
+#include <algorithm>
+#include <cassert>
+#include <cmath>
+#include <utility>
+
+#include "core/parallel.h"
+#include "grid/input_tiles.h"
+
+namespace sphc {
+namespace {
+
+// A^T A as sparse rows of (column, value), and A^T b. An interpolation couples only
+// neighbours, so the rows are short lists.
+class NormalEquations {
+ public:
+  NormalEquations() = default;  // empty: the neutral element of merge()
+  NormalEquations(size_t supports, int channels)
+      : channels_(channels), rows_(supports), rhs_(supports * channels, 0.0), run_rhs_(kMaxTaps * channels) {}
+
+  bool empty() const { return rows_.empty(); }
+  const std::vector<std::vector<std::pair<uint32_t, double>>>& rows() const { return rows_; }
+  const std::vector<double>& rhs() const { return rhs_; }
+
+  // One sample's taps and values. Consecutive samples mostly have the same taps (an input row
+  // crosses a cell in many samples): their products go into a dense block, added to the rows
+  // when the taps change, so the row search runs once per run of samples instead of n^2 times
+  // per sample.
+  void add_sample(const Tap* t, int n, const float* v) {
+    bool same = n == run_n_;
+    for (int a = 0; same && a < n; ++a) same = t[a].index == run_index_[a];
+    if (!same) {
+      flush_run();
+      run_n_ = n;
+      for (int a = 0; a < n; ++a) run_index_[a] = t[a].index;
+      std::fill(run_products_, run_products_ + kMaxTaps * kMaxTaps, 0.0);
+      std::fill(run_rhs_.begin(), run_rhs_.end(), 0.0);
+    }
+    for (int a = 0; a < n; ++a) {
+      for (int b = 0; b < n; ++b) run_products_[a * kMaxTaps + b] += t[a].weight * t[b].weight;
+      for (int ch = 0; ch < channels_; ++ch) run_rhs_[a * channels_ + ch] += t[a].weight * v[ch];
+    }
+  }
+
+  // A dense block over n supports: products[a * kMaxTaps + b], rhs[a * channels + ch].
+  void add_block(const uint32_t* index, int n, const double* products, const double* rhs) {
+    for (int a = 0; a < n; ++a) {
+      for (int b = 0; b < n; ++b) add_entry(index[a], index[b], products[a * kMaxTaps + b]);
+      for (int ch = 0; ch < channels_; ++ch) rhs_[index[a] * channels_ + ch] += rhs[a * channels_ + ch];
+    }
+  }
+
+  // Adds what is pending; call before merge() and before reading the rows.
+  void finish() { flush_run(); }
+
+  void merge(const NormalEquations& other) {
+    for (size_t i = 0; i < other.rows_.size(); ++i) {
+      for (const auto& [j, value] : other.rows_[i]) add_entry(static_cast<uint32_t>(i), j, value);
+    }
+    for (size_t i = 0; i < rhs_.size(); ++i) rhs_[i] += other.rhs_[i];
+  }
+
+ private:
+  void add_entry(uint32_t i, uint32_t j, double value) {
+    auto& row = rows_[i];
+    auto it = std::find_if(row.begin(), row.end(), [&](const auto& e) { return e.first == j; });
+    if (it == row.end()) row.emplace_back(j, value);
+    else it->second += value;
+  }
+  void flush_run() {
+    if (run_n_ > 0) add_block(run_index_, run_n_, run_products_, run_rhs_.data());
+    run_n_ = 0;
+  }
+
+  int channels_ = 0;
+  std::vector<std::vector<std::pair<uint32_t, double>>> rows_;
+  std::vector<double> rhs_;
+  uint32_t run_index_[kMaxTaps] = {};
+  int run_n_ = 0;
+  double run_products_[kMaxTaps * kMaxTaps] = {};
+  std::vector<double> run_rhs_;
+};
+
+// A polynomial in a block's pixel coordinates (a, b) in [0, 1]^2: c[p][q] multiplies a^p b^q.
+template <int N>
+struct BlockPoly {
+  double c[N][N] = {};
+
+  double at(double a, double b) const {
+    double sum = 0, ap = 1;
+    for (int p = 0; p < N; ++p, ap *= a) {
+      double bq = 1;
+      for (int q = 0; q < N; ++q, bq *= b) sum += c[p][q] * ap * bq;
+    }
+    return sum;
+  }
+  // The sum over the block's samples, from the power sums sa[p] = sum_i a_i^p, sb likewise.
+  double block_sum(const double* sa, const double* sb) const {
+    double sum = 0;
+    for (int p = 0; p < N; ++p) {
+      for (int q = 0; q < N; ++q) sum += c[p][q] * sa[p] * sb[q];
+    }
+    return sum;
+  }
+};
+
+template <int N, int M>
+BlockPoly<N + M - 1> operator*(const BlockPoly<N>& x, const BlockPoly<M>& y) {
+  BlockPoly<N + M - 1> r;
+  for (int p = 0; p < N; ++p) {
+    for (int q = 0; q < N; ++q) {
+      for (int s = 0; s < M; ++s) {
+        for (int t = 0; t < M; ++t) r.c[p + s][q + t] += x.c[p][q] * y.c[s][t];
+      }
+    }
+  }
+  return r;
+}
+
+// The bilinear interpolation of corner values v00 (a = b = 0), v10, v01, v11.
+BlockPoly<2> bilinear(double v00, double v10, double v01, double v11) {
+  BlockPoly<2> r;
+  r.c[0][0] = v00;
+  r.c[1][0] = v10 - v00;
+  r.c[0][1] = v01 - v00;
+  r.c[1][1] = v11 - v10 - v01 + v00;
+  return r;
+}
+
+// Sums over the samples of one patch from which its normal-equation block follows:
+// geometry[p][q] = sum fx^p fy^q (p, q <= 2), value[(2 p + q) * channels + ch] = sum fx^p fy^q v
+// (p, q <= 1).
+struct PatchSums {
+  LocalPoint::Patch patch;
+  double geometry[3][3] = {};
+  std::vector<double> value;
+};
+
+struct PatchHash {
+  size_t operator()(const LocalPoint::Patch& p) const {
+    return (static_cast<size_t>(p.chart) * 0x9E3779B97F4A7C15ull) ^ (static_cast<size_t>(p.i) * 0xC2B2AE3D27D4EB4Full) ^
+           static_cast<size_t>(p.j);
+  }
+};
+
+// The walk's state for one chunk of the input: the normal equations of the samples taken one by
+// one, and the sums of the patches the blocks fell into.
+class BlockAccumulator {
+ public:
+  BlockAccumulator(const Target& target, const GridModel& model, const InputTiles& tiles)
+      : target_(target), model_(model), tiles_(tiles), channels_(model.channels()),
+        equations_(model.support_count(), model.channels()), row_moments_(3 * static_cast<size_t>(channels_)),
+        block_moments_(9 * static_cast<size_t>(channels_)) {}
+
+  void add_sample(size_t s) {
+    Tap t[kMaxTaps];
+    const int n = model_.taps(target_.direction(s), t);
+    equations_.add_sample(t, n, target_.value(s));
+  }
+
+  // The closed-form sums of block b when its local coordinates pass the checks, else false.
+  bool add_block(const InputTiles::Block& b) {
+    const int ci[4] = {b.i0, b.i1 - 1, b.i0, b.i1 - 1}, cj[4] = {b.j0, b.j0, b.j1 - 1, b.j1 - 1};
+    LocalPoint corner[4];
+    for (int k = 0; k < 4; ++k) {
+      if (!model_.local_point(tiles_.direction(b.face, ci[k], cj[k]), &corner[k])) return false;
+      if (!(corner[k].patch == corner[0].patch)) return false;
+    }
+    const BlockPoly<2> fx = bilinear(corner[0].fx, corner[1].fx, corner[2].fx, corner[3].fx);
+    const BlockPoly<2> fy = bilinear(corner[0].fy, corner[1].fy, corner[2].fy, corner[3].fy);
+    const double da = b.i1 - 1 - b.i0, db = b.j1 - 1 - b.j0;
+    if (!b.small()) {
+      // Bilinear interpolation's error is e = alpha a (1 - a) + beta b (1 - b) to second order
+      // (the a b term is reproduced): the centre gives (alpha + beta) / 4, the midpoint of the
+      // first row alpha / 4, and the largest error in the block is the largest of the two and
+      // their difference.
+      const int mi[2] = {b.centre_i(), b.centre_i()}, mj[2] = {b.centre_j(), b.j0};
+      double ex[2], ey[2];
+      for (int k = 0; k < 2; ++k) {
+        LocalPoint p;
+        if (!model_.local_point(tiles_.direction(b.face, mi[k], mj[k]), &p) || !(p.patch == corner[0].patch)) {
+          return false;
+        }
+        const double a = da > 0 ? (mi[k] - b.i0) / da : 0, bb = db > 0 ? (mj[k] - b.j0) / db : 0;
+        ex[k] = fx.at(a, bb) - p.fx;
+        ey[k] = fy.at(a, bb) - p.fy;
+      }
+      const double error = std::max({std::abs(ex[0]), std::abs(ex[1]), std::abs(ex[0] - ex[1]), std::abs(ey[0]),
+                                      std::abs(ey[1]), std::abs(ey[0] - ey[1])});
+      if (!(error <= kMaxLocalError)) return false;
+    }
+    add_moments(b, fx, fy, da, db, sums_of(corner[0].patch));
+    return true;
+  }
+
+  NormalEquations finish() {
+    for (const PatchSums& sums : patches_) add_patch(sums);
+    equations_.finish();
+    return std::move(equations_);
+  }
+
+ private:
+  // A patch's sums, kept until the chunk ends: a patch's taps at its corners are computed once
+  // (they can cost a face search each), however often the walk comes back to it.
+  PatchSums& sums_of(const LocalPoint::Patch& patch) {
+    if (last_ < patches_.size() && patches_[last_].patch == patch) return patches_[last_];
+    const auto [it, added] = patch_index_.try_emplace(patch, patches_.size());
+    if (added) patches_.push_back({patch, {}, std::vector<double>(4 * static_cast<size_t>(channels_), 0.0)});
+    last_ = it->second;
+    return patches_[last_];
+  }
+
+  // Adds block b's sums to its patch's, fx and fy as polynomials in (a, b).
+  void add_moments(const InputTiles::Block& b, const BlockPoly<2>& fx, const BlockPoly<2>& fy, double da, double db,
+                   PatchSums& sums) {
+    const int c = channels_;
+    // Power sums of the pixel coordinates, and the value moments V[(3 p + q) c + ch] =
+    // sum a^p b^q v: per row the moments in a, then weighted by the row's b^q.
+    double sa[5] = {}, sb[5] = {};
+    double a_of[InputTiles::kTile], a2_of[InputTiles::kTile];
+    for (int i = b.i0; i < b.i1; ++i) {
+      const double a = da > 0 ? (i - b.i0) / da : 0;
+      a_of[i - b.i0] = a;
+      a2_of[i - b.i0] = a * a;
+      double power = 1;
+      for (int p = 0; p < 5; ++p, power *= a) sa[p] += power;
+    }
+    std::fill(block_moments_.begin(), block_moments_.end(), 0.0);
+    for (int j = b.j0; j < b.j1; ++j) {
+      const double bj = db > 0 ? (j - b.j0) / db : 0;
+      double power = 1;
+      for (int q = 0; q < 5; ++q, power *= bj) sb[q] += power;
+      std::fill(row_moments_.begin(), row_moments_.end(), 0.0);
+      double* r0 = row_moments_.data();
+      double* r1 = r0 + c;
+      double* r2 = r1 + c;
+      const float* v = target_.value(tiles_.index(b.face, b.i0, j));
+      for (int k = 0; k < b.i1 - b.i0; ++k, v += c) {
+        for (int ch = 0; ch < c; ++ch) {
+          r0[ch] += v[ch];
+          r1[ch] += a_of[k] * v[ch];
+          r2[ch] += a2_of[k] * v[ch];
+        }
+      }
+      const double bq[3] = {1, bj, bj * bj};
+      for (int p = 0; p < 3; ++p) {
+        for (int q = 0; q < 3; ++q) {
+          for (int ch = 0; ch < c; ++ch) block_moments_[(3 * p + q) * c + ch] += bq[q] * row_moments_[p * c + ch];
+        }
+      }
+    }
+    const BlockPoly<3> fx2 = fx * fx, fy2 = fy * fy, fxy = fx * fy;
+    const BlockPoly<4> fx2y = fx2 * fy, fxy2 = fx * fy2;
+    const BlockPoly<5> fx2y2 = fx2 * fy2;
+    double(&g)[3][3] = sums.geometry;
+    g[0][0] += static_cast<double>(b.i1 - b.i0) * (b.j1 - b.j0);
+    g[1][0] += fx.block_sum(sa, sb);
+    g[0][1] += fy.block_sum(sa, sb);
+    g[1][1] += fxy.block_sum(sa, sb);
+    g[2][0] += fx2.block_sum(sa, sb);
+    g[0][2] += fy2.block_sum(sa, sb);
+    g[2][1] += fx2y.block_sum(sa, sb);
+    g[1][2] += fxy2.block_sum(sa, sb);
+    g[2][2] += fx2y2.block_sum(sa, sb);
+    for (int ch = 0; ch < c; ++ch) {
+      sums.value[0 * c + ch] += block_moments_[ch];
+      sums.value[1 * c + ch] += value_sum(fy, ch);   // p = 0, q = 1
+      sums.value[2 * c + ch] += value_sum(fx, ch);   // p = 1, q = 0
+      sums.value[3 * c + ch] += value_sum(fxy, ch);  // p = q = 1
+    }
+  }
+
+  // sum fx^p fy^q v over the block for the polynomial fx^p fy^q (degree <= 2 in a and in b):
+  // its coefficients times the value moments.
+  template <int N>
+  double value_sum(const BlockPoly<N>& poly, int ch) const {
+    static_assert(N <= 3);
+    double sum = 0;
+    for (int p = 0; p < N; ++p) {
+      for (int q = 0; q < N; ++q) sum += poly.c[p][q] * block_moments_[(3 * p + q) * channels_ + ch];
+    }
+    return sum;
+  }
+
+  // A patch's normal-equation block: the weights are bilinear in (fx, fy), so with
+  // phi = ((1 - fx)(1 - fy), fx (1 - fy), (1 - fx) fy, fx fy) and W[c] the taps at the patch's
+  // unit corner c, w_k = sum_c phi_c W[c]_k, and sum w_k w_l = W^T (sum phi phi^T) W.
+  void add_patch(const PatchSums& sums) {
+    const int c = channels_;
+    Tap corner[4][kMaxTaps];
+    int n = 0;
+    for (int k = 0; k < 4; ++k) {
+      const int count = model_.local_taps({sums.patch, static_cast<double>(k & 1), static_cast<double>(k >> 1)},
+                                          corner[k]);
+      assert(k == 0 || count == n);
+      n = count;
+    }
+    // The factors of phi_c in fx (and in fy) as coefficients of 1, t: 1 - t or t.
+    const double factor[2][2] = {{1, -1}, {0, 1}};
+    double gram[4][4];
+    std::vector<double> phi_value(4 * static_cast<size_t>(c));
+    for (int k = 0; k < 4; ++k) {
+      const double *xk = factor[k & 1], *yk = factor[k >> 1];
+      for (int l = 0; l < 4; ++l) {
+        const double *xl = factor[l & 1], *yl = factor[l >> 1];
+        const double x[3] = {xk[0] * xl[0], xk[0] * xl[1] + xk[1] * xl[0], xk[1] * xl[1]};
+        const double y[3] = {yk[0] * yl[0], yk[0] * yl[1] + yk[1] * yl[0], yk[1] * yl[1]};
+        double sum = 0;
+        for (int p = 0; p < 3; ++p) {
+          for (int q = 0; q < 3; ++q) sum += x[p] * y[q] * sums.geometry[p][q];
+        }
+        gram[k][l] = sum;
+      }
+      for (int ch = 0; ch < c; ++ch) {
+        double sum = 0;
+        for (int p = 0; p < 2; ++p) {
+          for (int q = 0; q < 2; ++q) sum += xk[p] * yk[q] * sums.value[(2 * p + q) * c + ch];
+        }
+        phi_value[k * c + ch] = sum;
+      }
+    }
+    uint32_t index[kMaxTaps];
+    double products[kMaxTaps * kMaxTaps];
+    std::vector<double> rhs(static_cast<size_t>(kMaxTaps) * c, 0.0);
+    for (int a = 0; a < n; ++a) {
+      index[a] = corner[0][a].index;
+      for (int k = 1; k < 4; ++k) assert(corner[k][a].index == index[a]);
+      for (int b = 0; b < n; ++b) {
+        double sum = 0;
+        for (int k = 0; k < 4; ++k) {
+          for (int l = 0; l < 4; ++l) sum += corner[k][a].weight * gram[k][l] * corner[l][b].weight;
+        }
+        products[a * kMaxTaps + b] = sum;
+      }
+      for (int ch = 0; ch < c; ++ch) {
+        double sum = 0;
+        for (int k = 0; k < 4; ++k) sum += corner[k][a].weight * phi_value[k * c + ch];
+        rhs[a * c + ch] = sum;
+      }
+    }
+    equations_.add_block(index, n, products, rhs.data());
+  }
+
+  const Target& target_;
+  const GridModel& model_;
+  const InputTiles& tiles_;
+  int channels_;
+  NormalEquations equations_;
+  std::vector<PatchSums> patches_;  // in the order the walk met them
+  std::unordered_map<LocalPoint::Patch, size_t, PatchHash> patch_index_;
+  size_t last_ = 0;
+  std::vector<double> row_moments_, block_moments_;
+};
+
+NormalEquations accumulate(const Target& target, const GridModel& model, TapEvaluation evaluation, int threads) {
+  const size_t m = model.support_count();
+  const InputTiles tiles(target, m, evaluation == TapEvaluation::kBlocks);
+  // Chunks have their own rows only when the grid is small relative to the chunk; otherwise
+  // one pass in order keeps memory at O(m).
+  const size_t chunk_samples = std::max<size_t>(65536, 4 * m);
+  const size_t chunk = (chunk_samples + tiles.samples_per_unit() - 1) / tiles.samples_per_unit();
+  return parallel_reduce(
+      tiles.unit_count(), chunk, threads, NormalEquations{},
+      [&](size_t begin, size_t end) {
+        BlockAccumulator acc(target, model, tiles);
+        tiles.walk(
+            begin, end, [&](const InputTiles::Block& b) { return acc.add_block(b); },
+            [&](size_t s) { acc.add_sample(s); });
+        return acc.finish();
+      },
+      [](NormalEquations a, const NormalEquations& b) {
+        if (a.empty()) return b;
+        a.merge(b);
+        return a;
+      });
+}
+
+}  // namespace
+
+Status least_squares_values(const Target& target, const GridModel& model, TapEvaluation evaluation, int threads,
+                            std::vector<float>& values) {
+  const size_t m = model.support_count();
+  const int c = model.channels();
+  const NormalEquations equations = accumulate(target, model, evaluation, threads);
+  if (equations.empty()) return Status::Invalid("the target has no samples in the domain");
+  const auto& rows = equations.rows();
+  const auto& rhs = equations.rhs();
+  // Regularization: eps times the graph Laplacian of the coupling pattern, plus a tiny ridge so
+  // that supports no sample reaches are still determined (pulled to their neighbours).
+  double mean_diag = 0;
+  for (size_t i = 0; i < m; ++i) {
+    for (const auto& e : rows[i]) {
+      if (e.first == i) mean_diag += e.second;
+    }
+  }
+  mean_diag = std::max(mean_diag / static_cast<double>(m), 1e-12);
+  const double eps = 1e-6 * mean_diag;
+  std::vector<Eigen::Triplet<double>> triplets;
+  for (size_t i = 0; i < m; ++i) {
+    double degree = 0;
+    for (const auto& [j, w] : rows[i]) {
+      triplets.emplace_back(static_cast<int>(i), static_cast<int>(j), w);
+      if (j != i) {
+        triplets.emplace_back(static_cast<int>(i), static_cast<int>(j), -eps);
+        degree += eps;
+      }
+    }
+    triplets.emplace_back(static_cast<int>(i), static_cast<int>(i), degree + 1e-3 * eps);
+  }
+  Eigen::SparseMatrix<double> normal(static_cast<int>(m), static_cast<int>(m));
+  normal.setFromTriplets(triplets.begin(), triplets.end());
+  // The ridge pulls towards the given values, not towards zero.
+  Eigen::SimplicialLDLT<Eigen::SparseMatrix<double>> solver;
+  solver.compute(normal);
+  if (solver.info() != Eigen::Success) return Status::Numerical("least-squares grid fit: factorization failed");
+  for (int ch = 0; ch < c; ++ch) {
+    Eigen::VectorXd b(static_cast<int>(m));
+    for (size_t i = 0; i < m; ++i) b[static_cast<int>(i)] = rhs[i * c + ch] + 1e-3 * eps * values[i * c + ch];
+    const Eigen::VectorXd x = solver.solve(b);
+    if (solver.info() != Eigen::Success || !x.allFinite()) {
+      return Status::Numerical("least-squares grid fit: solve failed");
+    }
+    for (size_t i = 0; i < m; ++i) values[i * c + ch] = static_cast<float>(x[static_cast<int>(i)]);
+  }
+  return Status::Ok();
+}
+
+}  // namespace sphc

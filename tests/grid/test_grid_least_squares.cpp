@@ -1,0 +1,75 @@
+// The least-squares grid fit's block sums (grid/least_squares.h) against the exact normal
+// equations from taps() at every sample, on every grid model of the sphere, on a cube and an
+// equirect input at budgets where the input is tiled.
+#include <catch2/catch.hpp>
+
+#include <algorithm>
+#include <cmath>
+#include <vector>
+
+#include "grid/grid_test_util.h"
+#include "grid/input_tiles.h"
+#include "grid/least_squares.h"
+#include "target/target.h"
+
+namespace sphc {
+namespace {
+
+using grid_test::all_grid_variants;
+using grid_test::make_grid;
+
+// A map with a bright lobe, a gradient and ripples: every texel's value matters.
+void fill(const Vec3& d, float* out) {
+  out[0] = static_cast<float>(0.5 + 0.4 * d.x + 2 * std::exp(20 * (dot(d, normalize(Vec3(1, 2, 3))) - 1)) +
+                              0.2 * std::sin(7 * d.y + 3 * d.z));
+}
+
+double rmse(const GridModel& model, const Target& target) {
+  double sum = 0;
+  for (size_t s = 0; s < target.size(); ++s) {
+    float out;
+    model.eval(target.direction(s), &out);
+    const double e = out - target.value(s)[0];
+    sum += e * e;
+  }
+  return std::sqrt(sum / static_cast<double>(target.size()));
+}
+
+}  // namespace
+
+TEST_CASE("every grid model: least squares from block sums agrees with taps at every sample", "[grid]") {
+  const SphericalImage cube = grid_test::cube_image(256, 1, fill);
+  SphericalImage equirect = SphericalImage::equirect(768, 384, 1);
+  equirect.fill(fill);
+  for (const SphericalImage* image : {&cube, static_cast<const SphericalImage*>(&equirect)}) {
+    const Target target(*image, Domain::kSphere);
+    for (const auto& v : all_grid_variants()) {
+      if (v.domain != Domain::kSphere) continue;
+      for (size_t budget : {300u, 1024u}) {
+        auto model = make_grid(v, budget);
+        if (!model) continue;
+        INFO(model->spec() << " on a " << image->width() << " x " << image->height() << " input");
+        REQUIRE(InputTiles(target, model->support_count()).tiled());
+        // The ridge target: the area fit (the variants' default), as GridModel::fit gives it.
+        REQUIRE(model->fit_method() == GridFit::kArea);
+        REQUIRE(model->fit(target, {}, nullptr).ok());
+        std::vector<float> exact = model->values(), blocks = model->values();
+        REQUIRE(least_squares_values(target, *model, TapEvaluation::kPerSample, 1, exact).ok());
+        REQUIRE(least_squares_values(target, *model, TapEvaluation::kBlocks, 1, blocks).ok());
+        const auto [lo, hi] = std::minmax_element(exact.begin(), exact.end());
+        double largest = 0;
+        for (size_t i = 0; i < exact.size(); ++i) largest = std::max<double>(largest, std::abs(blocks[i] - exact[i]));
+        model->values() = exact;
+        const double rmse_exact = rmse(*model, target);
+        model->values() = blocks;
+        const double rmse_blocks = rmse(*model, target);
+        UNSCOPED_INFO("largest value difference " << largest / (*hi - *lo) << " of the range; rmse " << rmse_exact
+                                                  << ", relative change " << (rmse_blocks - rmse_exact) / rmse_exact);
+        CHECK(largest <= 1e-3 * (*hi - *lo));
+        CHECK(std::abs(rmse_blocks - rmse_exact) <= 2e-5 * rmse_exact);
+      }
+    }
+  }
+}
+
+}  // namespace sphc
