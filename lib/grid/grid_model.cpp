@@ -80,9 +80,13 @@ uint32_t GridModel::cell(const Vec3& d) const {
 Status GridModel::fit(const Target& target, const FitOptions& options, FitSummary* summary) {
   if (target.channels() != channels()) return Status::Invalid("target has a different channel count than the model");
   allocate();
-  SPHC_RETURN_IF_ERROR(fit_area(target, options));
-  if (summary) summary->method = "area average";
-  if (fit_method_ == GridFit::kLeastSquares) SPHC_RETURN_IF_ERROR(fit_least_squares(target, options, summary));
+  if (fit_method_ == GridFit::kLeastSquares) {
+    SPHC_RETURN_IF_ERROR(least_squares_values(target, *this, TapEvaluation::kBlocks, options.threads, values_));
+    if (summary) summary->method = "least squares (sparse LDLT)";
+  } else {
+    SPHC_RETURN_IF_ERROR(fit_area(target, options));
+    if (summary) summary->method = "area average";
+  }
   if (quantized()) return quantize_to_budget(summary);
   return Status::Ok();
 }
@@ -126,13 +130,6 @@ Status GridModel::fit_area(const Target& target, const FitOptions& options) {
       for (int ch = 0; ch < c; ++ch) values_[i * c + ch] = lookup[ch];
     }
   }
-  return Status::Ok();
-}
-
-Status GridModel::fit_least_squares(const Target& target, const FitOptions& options, FitSummary* summary) {
-  // values_ holds the area fit: the ridge target.
-  SPHC_RETURN_IF_ERROR(least_squares_values(target, *this, TapEvaluation::kBlocks, options.threads, values_));
-  if (summary) summary->method = "least squares (sparse LDLT)";
   return Status::Ok();
 }
 

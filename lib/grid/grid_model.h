@@ -12,6 +12,8 @@
 //         RMSE the metrics report: sparse normal equations (A^T A + eps L) x = A^T b, solved by
 //         a sparse Cholesky factorization; the small graph-Laplacian term eps L only decides
 //         supports the samples do not determine (e.g. below the horizon on the hemisphere).
+//         On tiled inputs A^T A and A^T b come from closed-form block sums, not from taps() per
+//         sample (grid/least_squares.h, which states what that changes).
 #pragma once
 
 #include <functional>
@@ -75,7 +77,6 @@ class GridModel : public Model {
 
  private:
   Status fit_area(const Target& target, const FitOptions& options);
-  Status fit_least_squares(const Target& target, const FitOptions& options, FitSummary* summary);
   // Quantized storage (grid_quantized.cpp): closed-loop DPCM of the support values.
   bool quantized() const { return context().precision == Precision::kQuantized; }
   Status quantize_to_budget(FitSummary* summary);

@@ -383,6 +383,7 @@ NormalEquations accumulate(const Target& target, const GridModel& model, TapEval
 Status least_squares_values(const Target& target, const GridModel& model, TapEvaluation evaluation, int threads,
                             std::vector<float>& values) {
   const size_t m = model.support_count();
+  values.resize(m * model.channels());
   const int c = model.channels();
   const NormalEquations equations = accumulate(target, model, evaluation, threads);
   if (equations.empty()) return Status::Invalid("the target has no samples in the domain");
@@ -398,6 +399,22 @@ Status least_squares_values(const Target& target, const GridModel& model, TapEva
   }
   mean_diag = std::max(mean_diag / static_cast<double>(m), 1e-12);
   const double eps = 1e-6 * mean_diag;
+  // The ridge target: each support's tap-weighted mean of the samples, sum_s w_i v / sum_s w_i
+  // (row i of A^T b over row i of A^T A summed, as the weights of a sample sum to 1), or the
+  // target's value at the support where samples hardly reach it. It decides only what the
+  // samples and the Laplacian leave open (the ridge is 1e-9 of the mean diagonal).
+  std::vector<double> ridge_target(m * c);
+  std::vector<float> lookup(c);
+  for (size_t i = 0; i < m; ++i) {
+    double reach = 0;
+    for (const auto& e : rows[i]) reach += e.second;
+    if (reach > 1e-6 * mean_diag) {
+      for (int ch = 0; ch < c; ++ch) ridge_target[i * c + ch] = rhs[i * c + ch] / reach;
+    } else {
+      target.lookup(model.support_direction(i), lookup.data());
+      for (int ch = 0; ch < c; ++ch) ridge_target[i * c + ch] = lookup[ch];
+    }
+  }
   std::vector<Eigen::Triplet<double>> triplets;
   for (size_t i = 0; i < m; ++i) {
     double degree = 0;
@@ -412,13 +429,12 @@ Status least_squares_values(const Target& target, const GridModel& model, TapEva
   }
   Eigen::SparseMatrix<double> normal(static_cast<int>(m), static_cast<int>(m));
   normal.setFromTriplets(triplets.begin(), triplets.end());
-  // The ridge pulls towards the given values, not towards zero.
   Eigen::SimplicialLDLT<Eigen::SparseMatrix<double>> solver;
   solver.compute(normal);
   if (solver.info() != Eigen::Success) return Status::Numerical("least-squares grid fit: factorization failed");
   for (int ch = 0; ch < c; ++ch) {
     Eigen::VectorXd b(static_cast<int>(m));
-    for (size_t i = 0; i < m; ++i) b[static_cast<int>(i)] = rhs[i * c + ch] + 1e-3 * eps * values[i * c + ch];
+    for (size_t i = 0; i < m; ++i) b[static_cast<int>(i)] = rhs[i * c + ch] + 1e-3 * eps * ridge_target[i * c + ch];
     const Eigen::VectorXd x = solver.solve(b);
     if (solver.info() != Eigen::Success || !x.allFinite()) {
       return Status::Numerical("least-squares grid fit: solve failed");

@@ -39,9 +39,8 @@ enum class TapEvaluation {
 // Largest accepted error of the interpolated local coordinates, in texels (patch units).
 inline constexpr double kMaxLocalError = 1e-3;
 
-// Solves the least-squares problem for `model` on `target`, `threads` as in FitOptions.
-// `values` (support_count() x channels) holds the ridge target on entry (grid_model.cpp: the
-// area fit) and the solution on return.
+// Solves the least-squares problem for `model` on `target` into `values` (support_count() x
+// channels), `threads` as in FitOptions.
 Status least_squares_values(const Target& target, const GridModel& model, TapEvaluation evaluation, int threads,
                             std::vector<float>& values);
 

@@ -50,10 +50,7 @@ TEST_CASE("every grid model: least squares from block sums agrees with taps at e
         if (!model) continue;
         INFO(model->spec() << " on a " << image->width() << " x " << image->height() << " input");
         REQUIRE(InputTiles(target, model->support_count()).tiled());
-        // The ridge target: the area fit (the variants' default), as GridModel::fit gives it.
-        REQUIRE(model->fit_method() == GridFit::kArea);
-        REQUIRE(model->fit(target, {}, nullptr).ok());
-        std::vector<float> exact = model->values(), blocks = model->values();
+        std::vector<float> exact, blocks;
         REQUIRE(least_squares_values(target, *model, TapEvaluation::kPerSample, 1, exact).ok());
         REQUIRE(least_squares_values(target, *model, TapEvaluation::kBlocks, 1, blocks).ok());
         const auto [lo, hi] = std::minmax_element(exact.begin(), exact.end());
