@@ -161,13 +161,22 @@ class BlockAccumulator {
     equations_.add_sample(t, n, target_.value(s));
   }
 
-  // The closed-form sums of block b when its local coordinates pass the checks, else false.
+  // The closed-form sums of block b when its local coordinates pass the checks; else a block
+  // of at most 2 x 2 (all corners) is added sample by sample from the corners' local points,
+  // and a larger one is refused (false).
   bool add_block(const InputTiles::Block& b) {
     const int ci[4] = {b.i0, b.i1 - 1, b.i0, b.i1 - 1}, cj[4] = {b.j0, b.j0, b.j1 - 1, b.j1 - 1};
     LocalPoint corner[4];
-    for (int k = 0; k < 4; ++k) {
-      if (!model_.local_point(tiles_.direction(b.face, ci[k], cj[k]), &corner[k])) return false;
-      if (!(corner[k].patch == corner[0].patch)) return false;
+    bool local[4];
+    bool one_patch = true;
+    for (int k = 0; k < 4 && (one_patch || b.small()); ++k) {
+      local[k] = model_.local_point(tiles_.direction(b.face, ci[k], cj[k]), &corner[k]);
+      one_patch = one_patch && local[k] && corner[k].patch == corner[0].patch;
+    }
+    if (!one_patch) {
+      if (!b.small()) return false;
+      add_corner_samples(b, corner, local);
+      return true;
     }
     const BlockPoly<2> fx = bilinear(corner[0].fx, corner[1].fx, corner[2].fx, corner[3].fx);
     const BlockPoly<2> fy = bilinear(corner[0].fy, corner[1].fy, corner[2].fy, corner[3].fy);
@@ -194,6 +203,20 @@ class BlockAccumulator {
     }
     add_moments(b, fx, fy, da, db, sums_of(corner[0].patch));
     return true;
+  }
+
+  // The samples of a block of at most 2 x 2, each once: corner k is (i1 - 1 if k & 1 else i0,
+  // j1 - 1 if k & 2 else j0).
+  void add_corner_samples(const InputTiles::Block& b, const LocalPoint* corner, const bool* local) {
+    for (int j = b.j0; j < b.j1; ++j) {
+      for (int i = b.i0; i < b.i1; ++i) {
+        const int k = (i > b.i0 ? 1 : 0) + (j > b.j0 ? 2 : 0);
+        const size_t s = tiles_.index(b.face, i, j);
+        Tap t[kMaxTaps];
+        const int n = local[k] ? model_.local_taps(corner[k], t) : model_.taps(target_.direction(s), t);
+        equations_.add_sample(t, n, target_.value(s));
+      }
+    }
   }
 
   NormalEquations finish() {

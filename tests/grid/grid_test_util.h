@@ -10,6 +10,7 @@
 #include "grid/grid_model.h"
 #include "image/spherical_image.h"
 #include "model/registry.h"
+#include "target/target.h"
 
 namespace sphc::grid_test {
 
@@ -67,6 +68,26 @@ SphericalImage cube_image(int size, int channels, F&& f) {
   SphericalImage image = SphericalImage::cube(size, channels);
   image.fill(f);
   return image;
+}
+
+// Calls visit(model, target) for every sphere grid variant at 300 and 1024 bytes on a 6 x 256^2
+// cube and a 768 x 384 equirect input filled by f(direction, out) (one channel): budgets at
+// which these inputs are tiled (grid/input_tiles.h).
+template <class F, class Visit>
+void for_each_model_on_tiled_inputs(F&& f, Visit&& visit) {
+  SphericalImage cube = SphericalImage::cube(256, 1), equirect = SphericalImage::equirect(768, 384, 1);
+  cube.fill(f);
+  equirect.fill(f);
+  for (const SphericalImage* image : {&cube, &equirect}) {
+    const Target target(*image, Domain::kSphere);
+    for (const auto& v : all_grid_variants()) {
+      if (v.domain != Domain::kSphere) continue;
+      for (size_t budget : {300u, 1024u}) {
+        auto model = make_grid(v, budget);
+        if (model) visit(*model, target);
+      }
+    }
+  }
 }
 
 }  // namespace sphc::grid_test

@@ -39,6 +39,16 @@ std::vector<Vec3> special_directions() {
   return dirs;
 }
 
+// The special directions, 3000 random ones, and the pixel centres of the usual inputs.
+std::vector<Vec3> directions_with_pixel_centres(std::mt19937_64& rng) {
+  auto dirs = special_directions();
+  for (int k = 0; k < 3000; ++k) dirs.push_back(random_direction(rng));
+  for (const SphericalImage& image : {SphericalImage::cube(32, 1), SphericalImage::equirect(128, 64, 1)}) {
+    for (size_t p = 0; p < image.pixel_count(); ++p) dirs.push_back(image.pixel_direction(p));
+  }
+  return dirs;
+}
+
 }  // namespace
 
 TEST_CASE("every grid model: taps are convex combinations of valid supports", "[grid]") {
@@ -107,11 +117,7 @@ TEST_CASE("every grid model: direction -> cell -> direction round trips", "[grid
 // of the usual inputs and the directions exactly on seams.
 TEST_CASE("every grid model: cell is the support of the largest tap", "[grid]") {
   std::mt19937_64 rng(3);
-  auto dirs = special_directions();
-  for (int k = 0; k < 3000; ++k) dirs.push_back(random_direction(rng));
-  for (const SphericalImage& image : {SphericalImage::cube(32, 1), SphericalImage::equirect(128, 64, 1)}) {
-    for (size_t p = 0; p < image.pixel_count(); ++p) dirs.push_back(image.pixel_direction(p));
-  }
+  const auto dirs = directions_with_pixel_centres(rng);
   for (const auto& v : all_grid_variants()) {
     for (size_t budget : {300u, 4096u}) {
       auto model = make_grid(v, budget);
@@ -139,11 +145,7 @@ TEST_CASE("every grid model: cell is the support of the largest tap", "[grid]") 
 // patch by the bulge of its edges).
 TEST_CASE("every grid model: the local form gives the taps, bilinear in each patch", "[grid]") {
   std::mt19937_64 rng(4);
-  auto dirs = special_directions();
-  for (int k = 0; k < 3000; ++k) dirs.push_back(random_direction(rng));
-  for (const SphericalImage& image : {SphericalImage::cube(32, 1), SphericalImage::equirect(128, 64, 1)}) {
-    for (size_t p = 0; p < image.pixel_count(); ++p) dirs.push_back(image.pixel_direction(p));
-  }
+  const auto dirs = directions_with_pixel_centres(rng);
   std::uniform_real_distribution<double> local(-0.25, 1.25);
   for (const auto& v : all_grid_variants()) {
     for (size_t budget : {300u, 4096u}) {
@@ -197,30 +199,21 @@ TEST_CASE("every grid model: the local form gives the taps, bilinear in each pat
 // must be a vanishing fraction (the bulge of a tile edge is second order; the polar grids'
 // scalloped pole cells give a few).
 TEST_CASE("every grid model: the tiled cell walk agrees with cell per sample", "[grid]") {
-  const SphericalImage cube = SphericalImage::cube(256, 1);
-  const SphericalImage equirect = SphericalImage::equirect(768, 384, 1);
-  for (const SphericalImage* image : {&cube, &equirect}) {
-    const Target target(*image, Domain::kSphere);
-    for (const auto& v : all_grid_variants()) {
-      if (v.domain != Domain::kSphere) continue;
-      for (size_t budget : {300u, 1024u}) {
-        auto model = make_grid(v, budget);
-        if (!model) continue;
-        const CellWalk walk(target, *model);
-        INFO(model->spec() << " on a " << image->width() << " x " << image->height() << " input");
-        REQUIRE(walk.tiled());
-        size_t visited = 0, different = 0;
-        walk.walk(0, walk.unit_count(), [&](uint32_t cell, size_t s) {
-          ++visited;
-          different += cell != model->cell(target.direction(s));
-        });
-        CHECK(visited == target.size());
-        UNSCOPED_INFO(different << " of " << visited << " samples differ");
-        // Measured: 0 on every model but polar-ea, 8-32 samples (1.1e-4) in its scalloped pole cells.
-        CHECK(different * 2000 <= visited);
-      }
-    }
-  }
+  auto zero = [](const Vec3&, float* out) { out[0] = 0; };
+  grid_test::for_each_model_on_tiled_inputs(zero, [](const GridModel& model, const Target& target) {
+    const CellWalk walk(target, model);
+    INFO(model.spec() << " on a " << target.image().width() << " x " << target.image().height() << " input");
+    REQUIRE(walk.tiled());
+    size_t visited = 0, different = 0;
+    walk.walk(0, walk.unit_count(), [&](uint32_t cell, size_t s) {
+      ++visited;
+      different += cell != model.cell(target.direction(s));
+    });
+    CHECK(visited == target.size());
+    UNSCOPED_INFO(different << " of " << visited << " samples differ");
+    // Measured: 0 on every model but polar-ea, 8-32 samples (1.1e-4) in its scalloped pole cells.
+    CHECK(different * 2000 <= visited);
+  });
 }
 
 TEST_CASE("every grid model: reconstruction is continuous across every seam", "[grid]") {

@@ -15,9 +15,6 @@
 namespace sphc {
 namespace {
 
-using grid_test::all_grid_variants;
-using grid_test::make_grid;
-
 // A map with a bright lobe, a gradient and ripples: every texel's value matters.
 void fill(const Vec3& d, float* out) {
   out[0] = static_cast<float>(0.5 + 0.4 * d.x + 2 * std::exp(20 * (dot(d, normalize(Vec3(1, 2, 3))) - 1)) +
@@ -38,35 +35,27 @@ double rmse(const GridModel& model, const Target& target) {
 }  // namespace
 
 TEST_CASE("every grid model: least squares from block sums agrees with taps at every sample", "[grid]") {
-  const SphericalImage cube = grid_test::cube_image(256, 1, fill);
-  SphericalImage equirect = SphericalImage::equirect(768, 384, 1);
-  equirect.fill(fill);
-  for (const SphericalImage* image : {&cube, static_cast<const SphericalImage*>(&equirect)}) {
-    const Target target(*image, Domain::kSphere);
-    for (const auto& v : all_grid_variants()) {
-      if (v.domain != Domain::kSphere) continue;
-      for (size_t budget : {300u, 1024u}) {
-        auto model = make_grid(v, budget);
-        if (!model) continue;
-        INFO(model->spec() << " on a " << image->width() << " x " << image->height() << " input");
-        REQUIRE(InputTiles(target, model->support_count()).tiled());
-        std::vector<float> exact, blocks;
-        REQUIRE(least_squares_values(target, *model, TapEvaluation::kPerSample, 1, exact).ok());
-        REQUIRE(least_squares_values(target, *model, TapEvaluation::kBlocks, 1, blocks).ok());
-        const auto [lo, hi] = std::minmax_element(exact.begin(), exact.end());
-        double largest = 0;
-        for (size_t i = 0; i < exact.size(); ++i) largest = std::max<double>(largest, std::abs(blocks[i] - exact[i]));
-        model->values() = exact;
-        const double rmse_exact = rmse(*model, target);
-        model->values() = blocks;
-        const double rmse_blocks = rmse(*model, target);
-        UNSCOPED_INFO("largest value difference " << largest / (*hi - *lo) << " of the range; rmse " << rmse_exact
-                                                  << ", relative change " << (rmse_blocks - rmse_exact) / rmse_exact);
-        CHECK(largest <= 1e-3 * (*hi - *lo));
-        CHECK(std::abs(rmse_blocks - rmse_exact) <= 2e-5 * rmse_exact);
-      }
-    }
-  }
+  grid_test::for_each_model_on_tiled_inputs(fill, [](GridModel& model, const Target& target) {
+    const SphericalImage& image = target.image();
+    INFO(model.spec() << " on a " << image.width() << " x " << image.height() << " input");
+    REQUIRE(InputTiles(target, model.support_count()).tiled());
+    std::vector<float> exact, blocks;
+    REQUIRE(least_squares_values(target, model, TapEvaluation::kPerSample, 1, exact).ok());
+    REQUIRE(least_squares_values(target, model, TapEvaluation::kBlocks, 1, blocks).ok());
+    const auto [lo, hi] = std::minmax_element(exact.begin(), exact.end());
+    double largest = 0;
+    for (size_t i = 0; i < exact.size(); ++i) largest = std::max<double>(largest, std::abs(blocks[i] - exact[i]));
+    model.values() = exact;
+    const double rmse_exact = rmse(model, target);
+    model.values() = blocks;
+    const double rmse_blocks = rmse(model, target);
+    UNSCOPED_INFO("largest value difference " << largest / (*hi - *lo) << " of the range; rmse " << rmse_exact
+                                              << ", relative change " << (rmse_blocks - rmse_exact) / rmse_exact);
+    // Measured: at most 3.0e-4 of the range and +2.3e-6 (kMaxLocalError 1e-1 instead of 1e-3
+    // gives up to 3.9e-3 of the range).
+    CHECK(largest <= 1e-3 * (*hi - *lo));
+    CHECK(std::abs(rmse_blocks - rmse_exact) <= 2e-5 * rmse_exact);
+  });
 }
 
 }  // namespace sphc
