@@ -161,13 +161,15 @@ TEST_CASE("every grid model: the local form gives the taps, bilinear in each pat
         Tap exact[kMaxTaps], t[kMaxTaps];
         const int n = model->taps(d, exact);
         bool same = model->local_taps(p, t) == n;
-        for (int k = 0; same && k < n; ++k) same = t[k].index == exact[k].index && std::abs(t[k].weight - exact[k].weight) < 1e-12;
+        for (int k = 0; same && k < n; ++k) {
+          same = t[k].index == exact[k].index && std::abs(t[k].weight - exact[k].weight) < 1e-12;
+        }
         wrong_taps += same ? 0 : 1;
         Tap corner[4][kMaxTaps];
         bool bilinear = true;
         for (int c = 0; c < 4; ++c) {
-          const int count = model->local_taps({p.patch, static_cast<double>(c & 1), static_cast<double>(c >> 1)}, corner[c]);
-          bilinear = bilinear && count == n;
+          const LocalPoint unit_corner{p.patch, static_cast<double>(c & 1), static_cast<double>(c >> 1)};
+          bilinear = bilinear && model->local_taps(unit_corner, corner[c]) == n;
         }
         for (int trial = 0; bilinear && trial < 4; ++trial) {
           const LocalPoint q{p.patch, local(rng), local(rng)};
