@@ -39,6 +39,16 @@ std::vector<Vec3> special_directions() {
   return dirs;
 }
 
+// The special directions, 3000 random ones, and the pixel centres of the usual inputs.
+std::vector<Vec3> directions_with_pixel_centres(std::mt19937_64& rng) {
+  auto dirs = special_directions();
+  for (int k = 0; k < 3000; ++k) dirs.push_back(random_direction(rng));
+  for (const SphericalImage& image : {SphericalImage::cube(32, 1), SphericalImage::equirect(128, 64, 1)}) {
+    for (size_t p = 0; p < image.pixel_count(); ++p) dirs.push_back(image.pixel_direction(p));
+  }
+  return dirs;
+}
+
 }  // namespace
 
 TEST_CASE("every grid model: taps are convex combinations of valid supports", "[grid]") {
@@ -107,11 +117,7 @@ TEST_CASE("every grid model: direction -> cell -> direction round trips", "[grid
 // of the usual inputs and the directions exactly on seams.
 TEST_CASE("every grid model: cell is the support of the largest tap", "[grid]") {
   std::mt19937_64 rng(3);
-  auto dirs = special_directions();
-  for (int k = 0; k < 3000; ++k) dirs.push_back(random_direction(rng));
-  for (const SphericalImage& image : {SphericalImage::cube(32, 1), SphericalImage::equirect(128, 64, 1)}) {
-    for (size_t p = 0; p < image.pixel_count(); ++p) dirs.push_back(image.pixel_direction(p));
-  }
+  const auto dirs = directions_with_pixel_centres(rng);
   for (const auto& v : all_grid_variants()) {
     for (size_t budget : {300u, 4096u}) {
       auto model = make_grid(v, budget);
@@ -133,36 +139,83 @@ TEST_CASE("every grid model: cell is the support of the largest tap", "[grid]") 
   }
 }
 
+// The local form (GridModel::local_point, local_taps) is what the least-squares fit's block
+// sums rely on: it must give taps() exactly, with the patch's indices, and weights that are
+// bilinear in (fx, fy) by one formula, also beyond the patch (a block's samples can leave its
+// patch by the bulge of its edges).
+TEST_CASE("every grid model: the local form gives the taps, bilinear in each patch", "[grid]") {
+  std::mt19937_64 rng(4);
+  const auto dirs = directions_with_pixel_centres(rng);
+  std::uniform_real_distribution<double> local(-0.25, 1.25);
+  for (const auto& v : all_grid_variants()) {
+    for (size_t budget : {300u, 4096u}) {
+      auto model = make_grid(v, budget);
+      if (!model) continue;
+      INFO(model->spec() << " on the " << to_string(v.domain));
+      size_t with_local_form = 0, wrong_taps = 0, not_bilinear = 0;
+      for (Vec3 d : dirs) {
+        if (!in_domain(v.domain, d)) d.z = -d.z;
+        LocalPoint p;
+        if (!model->local_point(d, &p)) continue;
+        ++with_local_form;
+        Tap exact[kMaxTaps], t[kMaxTaps];
+        const int n = model->taps(d, exact);
+        bool same = model->local_taps(p, t) == n;
+        for (int k = 0; same && k < n; ++k) {
+          same = t[k].index == exact[k].index && std::abs(t[k].weight - exact[k].weight) < 1e-12;
+        }
+        wrong_taps += same ? 0 : 1;
+        Tap corner[4][kMaxTaps];
+        bool bilinear = true;
+        for (int c = 0; c < 4; ++c) {
+          const LocalPoint unit_corner{p.patch, static_cast<double>(c & 1), static_cast<double>(c >> 1)};
+          bilinear = bilinear && model->local_taps(unit_corner, corner[c]) == n;
+        }
+        for (int trial = 0; bilinear && trial < 4; ++trial) {
+          const LocalPoint q{p.patch, local(rng), local(rng)};
+          const double phi[4] = {(1 - q.fx) * (1 - q.fy), q.fx * (1 - q.fy), (1 - q.fx) * q.fy, q.fx * q.fy};
+          bilinear = model->local_taps(q, t) == n;
+          for (int k = 0; bilinear && k < n; ++k) {
+            double w = 0;
+            for (int c = 0; c < 4; ++c) {
+              bilinear = bilinear && corner[c][k].index == exact[k].index;
+              w += phi[c] * corner[c][k].weight;
+            }
+            bilinear = bilinear && t[k].index == exact[k].index && std::abs(t[k].weight - w) < 1e-12;
+          }
+        }
+        not_bilinear += bilinear ? 0 : 1;
+      }
+      CHECK(wrong_taps == 0);
+      CHECK(not_bilinear == 0);
+      // Only the hemisphere pair's blend band around the equator (|z| < 1/n) has no local form.
+      if (v.spec.rfind("hemi", 0) == 0 && v.domain == Domain::kSphere) CHECK(with_local_form * 10 >= dirs.size() * 7);
+      else CHECK(with_local_form == dirs.size());
+    }
+  }
+}
+
 // The area fit's block shortcut (grid/cell_walk.h) gives whole input blocks to one cell when
 // their corners and centre agree. Measured here against cell() per sample on a cube and an
 // equirect input, at budgets where the shortcut is used: the samples assigned differently
 // must be a vanishing fraction (the bulge of a tile edge is second order; the polar grids'
 // scalloped pole cells give a few).
 TEST_CASE("every grid model: the tiled cell walk agrees with cell per sample", "[grid]") {
-  const SphericalImage cube = SphericalImage::cube(256, 1);
-  const SphericalImage equirect = SphericalImage::equirect(768, 384, 1);
-  for (const SphericalImage* image : {&cube, &equirect}) {
-    const Target target(*image, Domain::kSphere);
-    for (const auto& v : all_grid_variants()) {
-      if (v.domain != Domain::kSphere) continue;
-      for (size_t budget : {300u, 1024u}) {
-        auto model = make_grid(v, budget);
-        if (!model) continue;
-        const CellWalk walk(target, *model);
-        INFO(model->spec() << " on a " << image->width() << " x " << image->height() << " input");
-        REQUIRE(walk.tiled());
-        size_t visited = 0, different = 0;
-        walk.walk(0, walk.unit_count(), [&](uint32_t cell, size_t s) {
-          ++visited;
-          different += cell != model->cell(target.direction(s));
-        });
-        CHECK(visited == target.size());
-        UNSCOPED_INFO(different << " of " << visited << " samples differ");
-        // Measured: 0 on every model but polar-ea, 8-32 samples (1.1e-4) in its scalloped pole cells.
-        CHECK(different * 2000 <= visited);
-      }
-    }
-  }
+  auto zero = [](const Vec3&, float* out) { out[0] = 0; };
+  grid_test::for_each_model_on_tiled_inputs(zero, [](const GridModel& model, const Target& target) {
+    const CellWalk walk(target, model);
+    INFO(model.spec() << " on a " << target.image().width() << " x " << target.image().height() << " input");
+    REQUIRE(walk.tiled());
+    size_t visited = 0, different = 0;
+    walk.walk(0, walk.unit_count(), [&](uint32_t cell, size_t s) {
+      ++visited;
+      different += cell != model.cell(target.direction(s));
+    });
+    CHECK(visited == target.size());
+    UNSCOPED_INFO(different << " of " << visited << " samples differ");
+    // Measured: 0 on every model but polar-ea, 8-32 samples (1.1e-4) in its scalloped pole cells.
+    CHECK(different * 2000 <= visited);
+  });
 }
 
 TEST_CASE("every grid model: reconstruction is continuous across every seam", "[grid]") {
