@@ -34,17 +34,18 @@ TEST_CASE("range coder round-trips adaptive bits and direct bits", "[format][ran
   CHECK(bytes.size() < 20000 / 8 * 0.85 + direct.size() * 2);
 }
 
-TEST_CASE("integer model round-trips every magnitude class and adapts", "[format][range]") {
+TEMPLATE_TEST_CASE("integer model round-trips every magnitude class and adapts", "[format][range]", IntegerModel,
+                   CountingIntegerModel) {
   std::vector<int32_t> values = {0, 1, -1, 2, -2, 3, 4, 7, 8, -9, 255, 256, -65535, 1 << 20, 2147483647, -2147483647};
   std::mt19937 rng(3);
   std::geometric_distribution<int> geo(0.6);
   for (int i = 0; i < 5000; ++i) values.push_back((rng() & 1 ? 1 : -1) * geo(rng));
   RangeEncoder e;
-  IntegerModel m;
+  TestType m;
   for (int32_t v : values) m.encode(e, v);
   const auto bytes = e.finish();
   RangeDecoder d(bytes);
-  IntegerModel n;
+  TestType n;
   for (int32_t v : values) REQUIRE(n.decode(d) == v);
   // Mostly small values: far below 32 bits each.
   CHECK(bytes.size() * 8 < values.size() * 3);
@@ -100,20 +101,6 @@ TEST_CASE("counting bits round-trip and learn a skewed source faster than fixed-
   CHECK(c.shift() == 1);
   for (int i = 0; i < 40; ++i) c.count_one();
   CHECK(c.shift() == kAdaptShift);
-}
-
-TEST_CASE("counting integer models round-trip every magnitude class", "[format][range]") {
-  std::vector<int32_t> values = {0, 1, -1, 2, 255, -256, 1 << 20, 2147483647, -2147483647};
-  std::mt19937 rng(4);
-  std::geometric_distribution<int> geo(0.5);
-  for (int i = 0; i < 3000; ++i) values.push_back((rng() & 1 ? 1 : -1) * geo(rng));
-  RangeEncoder e;
-  CountingIntegerModel m;
-  for (int32_t v : values) m.encode(e, v);
-  const auto bytes = e.finish();
-  RangeDecoder d(bytes);
-  CountingIntegerModel n;
-  for (int32_t v : values) REQUIRE(n.decode(d) == v);
 }
 
 TEST_CASE("a stream ends in as few bytes as its symbols need", "[format][range]") {
