@@ -2,14 +2,18 @@
 // report how good and how fast that was. One file per subcommand.
 #include <spdlog/spdlog.h>
 
+#include <string>
+
 #include "cli/common.h"
+#include "format/blob.h"
 
 int main(int argc, char** argv) {
   using namespace sphc::cli;
   CLI::App app{"sphc: compress spherical functions (environment maps, light probes, NDFs) at a byte budget"};
   app.require_subcommand(1);
   app.fallthrough();  // -q and -v may follow the subcommand
-  app.set_version_flag("--version", "sphc 0.1.0 (blob format version 1)");
+  // The newest blob format this build writes (format/blob.h), not a copy of it.
+  app.set_version_flag("--version", "sphc 0.1.0 (blob format version " + std::to_string(sphc::format::kFormatVersion) + ")");
   GlobalOptions global;
   app.add_flag("-q,--quiet", global.quiet, "only errors on stderr");
   app.add_flag("-v,--verbose", global.verbose, "more detail on stderr (-vv: even more)");

@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "cli/cli_runner.h"
+#include "format/blob.h"
 
 using namespace sphc::test;
 
@@ -52,6 +53,12 @@ double independent_rmse(const std::vector<float>& a, const std::vector<float>& b
 }
 
 }  // namespace
+
+TEST_CASE("sphc --version names the blob format version encode writes", "[cli]") {
+  const RunResult r = run_sphc("--version");
+  REQUIRE(r.code == 0);
+  CHECK_THAT(r.out, Catch::Contains("blob format version " + std::to_string(sphc::format::kFormatVersion)));
+}
 
 TEST_CASE("encode writes a blob within the budget and a summary line", "[cli]") {
   TempDir dir;
