@@ -146,6 +146,54 @@ struct PatchHash {
   }
 };
 
+// The local points of one tile's pixels and of the first column and row past it, each computed
+// (one inverse mapping) at most once, as the tile's blocks and their splits ask for them: a
+// block's corners are its first pixel and the first pixel past it, so they are shared with its
+// neighbours, and a parent's centre and edge midpoints are its children's corners. The column
+// past a tile is the next tile's first, kept when the walk moves on along the band.
+class TileLattice {
+ public:
+  static constexpr int kSide = InputTiles::kTile + 1;
+
+  TileLattice(const GridModel& model, const InputTiles& tiles) : model_(model), tiles_(tiles) {}
+
+  // Moves to the tile holding block b (tiles are kTile-aligned; the walk goes along a band).
+  void enter(const InputTiles::Block& b) {
+    const int ti = b.i0 - b.i0 % InputTiles::kTile, tj = b.j0 - b.j0 % InputTiles::kTile;
+    if (b.face == face_ && tj == tj_ && ti == ti_) return;
+    const bool next = b.face == face_ && tj == tj_ && ti == ti_ + InputTiles::kTile;
+    for (int y = 0; y < kSide; ++y) {
+      Entry* row = entries_ + y * kSide;
+      const Entry kept = row[kSide - 1];
+      for (int x = 0; x < kSide; ++x) row[x].state = kUnknown;
+      if (next) row[0] = kept;
+    }
+    face_ = b.face;
+    ti_ = ti;
+    tj_ = tj;
+  }
+
+  // The local point at pixel (i, j) of the current tile's face, i - ti in [0, kTile], likewise j;
+  // false where the model has none.
+  bool at(int i, int j, LocalPoint* p) {
+    Entry& e = entries_[(j - tj_) * kSide + (i - ti_)];
+    if (e.state == kUnknown) e.state = model_.local_point(tiles_.direction(face_, i, j), &e.point) ? kLocal : kNone;
+    *p = e.point;
+    return e.state == kLocal;
+  }
+
+ private:
+  enum State : uint8_t { kUnknown, kLocal, kNone };
+  struct Entry {
+    LocalPoint point;
+    State state = kUnknown;
+  };
+  const GridModel& model_;
+  const InputTiles& tiles_;
+  int face_ = -1, ti_ = -1, tj_ = -1;
+  Entry entries_[kSide * kSide];
+};
+
 // The walk's state for one chunk of the input: the normal equations of the samples taken one by
 // one, and the sums of the patches the blocks fell into.
 class BlockAccumulator {
@@ -153,7 +201,7 @@ class BlockAccumulator {
   BlockAccumulator(const Target& target, const GridModel& model, const InputTiles& tiles)
       : target_(target), model_(model), tiles_(tiles), channels_(model.channels()),
         equations_(model.support_count(), model.channels()), row_moments_(3 * static_cast<size_t>(channels_)),
-        block_moments_(9 * static_cast<size_t>(channels_)) {}
+        block_moments_(9 * static_cast<size_t>(channels_)), lattice_(model, tiles) {}
 
   void add_sample(size_t s) {
     Tap t[kMaxTaps];
@@ -162,25 +210,25 @@ class BlockAccumulator {
   }
 
   // The closed-form sums of block b when its local coordinates pass the checks; else a block
-  // of at most 2 x 2 (all corners) is added sample by sample from the corners' local points,
-  // and a larger one is refused (false).
+  // of at most 2 x 2 is added sample by sample from the samples' local points, and a larger one
+  // is refused (false). The local coordinates are interpolated between the block's first pixel
+  // and the first pixel past it (the face's last pixel at its edge), so that neighbouring
+  // blocks share corners (TileLattice).
   bool add_block(const InputTiles::Block& b) {
-    const int ci[4] = {b.i0, b.i1 - 1, b.i0, b.i1 - 1}, cj[4] = {b.j0, b.j0, b.j1 - 1, b.j1 - 1};
+    lattice_.enter(b);
+    const int e_i = std::min(b.i1, tiles_.width() - 1), e_j = std::min(b.j1, tiles_.height() - 1);
+    const int ci[4] = {b.i0, e_i, b.i0, e_i}, cj[4] = {b.j0, b.j0, e_j, e_j};
     LocalPoint corner[4];
-    bool local[4];
-    bool one_patch = true;
-    for (int k = 0; k < 4 && (one_patch || b.small()); ++k) {
-      local[k] = model_.local_point(tiles_.direction(b.face, ci[k], cj[k]), &corner[k]);
-      one_patch = one_patch && local[k] && corner[k].patch == corner[0].patch;
-    }
-    if (!one_patch) {
-      if (!b.small()) return false;
-      add_corner_samples(b, corner, local);
-      return true;
+    for (int k = 0; k < 4; ++k) {
+      if (!lattice_.at(ci[k], cj[k], &corner[k]) || !(corner[k].patch == corner[0].patch)) {
+        if (!b.small()) return false;
+        add_samples(b);
+        return true;
+      }
     }
     const BlockPoly<2> fx = bilinear(corner[0].fx, corner[1].fx, corner[2].fx, corner[3].fx);
     const BlockPoly<2> fy = bilinear(corner[0].fy, corner[1].fy, corner[2].fy, corner[3].fy);
-    const double da = b.i1 - 1 - b.i0, db = b.j1 - 1 - b.j0;
+    const double da = e_i - b.i0, db = e_j - b.j0;
     if (!b.small()) {
       // Bilinear interpolation's error is e = alpha a (1 - a) + beta b (1 - b) to second order
       // (the a b term is reproduced): the centre gives (alpha + beta) / 4, the midpoint of the
@@ -190,9 +238,7 @@ class BlockAccumulator {
       double ex[2], ey[2];
       for (int k = 0; k < 2; ++k) {
         LocalPoint p;
-        if (!model_.local_point(tiles_.direction(b.face, mi[k], mj[k]), &p) || !(p.patch == corner[0].patch)) {
-          return false;
-        }
+        if (!lattice_.at(mi[k], mj[k], &p) || !(p.patch == corner[0].patch)) return false;
         const double a = da > 0 ? (mi[k] - b.i0) / da : 0, bb = db > 0 ? (mj[k] - b.j0) / db : 0;
         ex[k] = fx.at(a, bb) - p.fx;
         ey[k] = fy.at(a, bb) - p.fy;
@@ -205,16 +251,14 @@ class BlockAccumulator {
     return true;
   }
 
-  // The samples of a block of at most 2 x 2, each once: corner k is (i1 - 1 if k & 1 else i0,
-  // j1 - 1 if k & 2 else j0).
-  void add_corner_samples(const InputTiles::Block& b, const LocalPoint* corner, const bool* local) {
+  // The samples of a block, each from its own local point (taps() where it has none).
+  void add_samples(const InputTiles::Block& b) {
     for (int j = b.j0; j < b.j1; ++j) {
       for (int i = b.i0; i < b.i1; ++i) {
-        const int k = (i > b.i0 ? 1 : 0) + (j > b.j0 ? 2 : 0);
-        const size_t s = tiles_.index(b.face, i, j);
+        LocalPoint p;
         Tap t[kMaxTaps];
-        const int n = local[k] ? model_.local_taps(corner[k], t) : model_.taps(target_.direction(s), t);
-        equations_.add_sample(t, n, target_.value(s));
+        const int n = lattice_.at(i, j, &p) ? model_.local_taps(p, t) : model_.taps(tiles_.direction(b.face, i, j), t);
+        equations_.add_sample(t, n, target_.value(tiles_.index(b.face, i, j)));
       }
     }
   }
@@ -256,17 +300,13 @@ class BlockAccumulator {
       const double bj = db > 0 ? (j - b.j0) / db : 0;
       double power = 1;
       for (int q = 0; q < 5; ++q, power *= bj) sb[q] += power;
-      std::fill(row_moments_.begin(), row_moments_.end(), 0.0);
-      double* r0 = row_moments_.data();
-      double* r1 = r0 + c;
-      double* r2 = r1 + c;
       const float* v = target_.value(tiles_.index(b.face, b.i0, j));
-      for (int k = 0; k < b.i1 - b.i0; ++k, v += c) {
-        for (int ch = 0; ch < c; ++ch) {
-          r0[ch] += v[ch];
-          r1[ch] += a_of[k] * v[ch];
-          r2[ch] += a2_of[k] * v[ch];
-        }
+      const int n = b.i1 - b.i0;
+      switch (c) {
+        case 1: row_moments<1>(v, n, a_of, a2_of, 1, row_moments_.data()); break;
+        case 3: row_moments<3>(v, n, a_of, a2_of, 3, row_moments_.data()); break;
+        case 4: row_moments<4>(v, n, a_of, a2_of, 4, row_moments_.data()); break;
+        default: row_moments<0>(v, n, a_of, a2_of, c, row_moments_.data()); break;
       }
       const double bq[3] = {1, bj, bj * bj};
       for (int p = 0; p < 3; ++p) {
@@ -293,6 +333,38 @@ class BlockAccumulator {
       sums.value[1 * c + ch] += value_sum(fy, ch);   // p = 0, q = 1
       sums.value[2 * c + ch] += value_sum(fx, ch);   // p = 1, q = 0
       sums.value[3 * c + ch] += value_sum(fxy, ch);  // p = q = 1
+    }
+  }
+
+  // r[p * c + ch] = sum_k a_k^p v_k[ch] (p <= 2) over one row of n samples with a2[k] = a[k]^2.
+  // C = c lets the sums live in registers (the loop runs once per sample); C = 0: any c.
+  template <int C>
+  static void row_moments(const float* v, int n, const double* a, const double* a2, int c, double* r) {
+    constexpr int kMax = C > 0 ? C : 1;
+    if constexpr (C == 0) {
+      std::fill(r, r + 3 * c, 0.0);
+      for (int k = 0; k < n; ++k, v += c) {
+        for (int ch = 0; ch < c; ++ch) {
+          r[ch] += v[ch];
+          r[c + ch] += a[k] * v[ch];
+          r[2 * c + ch] += a2[k] * v[ch];
+        }
+      }
+    } else {
+      double r0[kMax] = {}, r1[kMax] = {}, r2[kMax] = {};
+      for (int k = 0; k < n; ++k, v += C) {
+        for (int ch = 0; ch < C; ++ch) {
+          const double x = v[ch];
+          r0[ch] += x;
+          r1[ch] += a[k] * x;
+          r2[ch] += a2[k] * x;
+        }
+      }
+      for (int ch = 0; ch < C; ++ch) {
+        r[ch] = r0[ch];
+        r[C + ch] = r1[ch];
+        r[2 * C + ch] = r2[ch];
+      }
     }
   }
 
@@ -376,6 +448,7 @@ class BlockAccumulator {
   std::unordered_map<LocalPoint::Patch, size_t, PatchHash> patch_index_;
   size_t last_ = 0;
   std::vector<double> row_moments_, block_moments_;
+  TileLattice lattice_;
 };
 
 NormalEquations accumulate(const Target& target, const GridModel& model, TapEvaluation evaluation, int threads) {

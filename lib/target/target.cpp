@@ -80,6 +80,14 @@ Target::Target(const SphericalImage& image, Domain domain, int threads)
   }
 }
 
+Vec3 Target::pixel_direction(size_t p) const {
+  const SphericalImage& image = *image_;
+  if (image.geometry() == ImageGeometry::kCube) return image.pixel_direction(p);
+  const size_t w = static_cast<size_t>(image.width()), j = p / w, i = p % w;
+  return Vec3(tables_.sin_theta[j] * tables_.cos_phi[i], tables_.sin_theta[j] * tables_.sin_phi[i],
+              tables_.cos_theta[j]);
+}
+
 Target::Samples Target::all_pixels() const {
   const SphericalImage& image = *image_;
   const size_t n = image.pixel_count();
@@ -91,15 +99,8 @@ Target::Samples Target::all_pixels() const {
   // Every pixel's geometry is independent of the others: any split gives the same result.
   parallel_chunks(n, 1 << 16, threads_, [&](size_t begin, size_t end, size_t) {
     for (size_t p = begin; p < end; ++p) {
-      if (cube) {
-        s.directions[p] = image.pixel_direction(p);
-        s.solid_angles[p] = tables_.face_solid_angle[p % per_face];
-      } else {
-        const size_t j = p / w, i = p % w;
-        s.directions[p] = Vec3(tables_.sin_theta[j] * tables_.cos_phi[i], tables_.sin_theta[j] * tables_.sin_phi[i],
-                               tables_.cos_theta[j]);
-        s.solid_angles[p] = tables_.row_solid_angle[j];
-      }
+      s.directions[p] = pixel_direction(p);
+      s.solid_angles[p] = cube ? tables_.face_solid_angle[p % per_face] : tables_.row_solid_angle[p / w];
     }
   });
   return s;

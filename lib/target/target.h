@@ -33,6 +33,10 @@ class Target {
   double solid_angle(size_t s) const { return samples().solid_angles[s]; }
   const std::vector<Vec3>& directions() const { return samples().directions; }
   const std::vector<double>& solid_angles() const { return samples().solid_angles; }
+  // The direction of image pixel p, computed (the same numbers as direction(s) on the sphere,
+  // where s = p): for walks that need the directions of a few pixels spread over the input, to
+  // which reading the per-sample array costs a cache miss each.
+  Vec3 pixel_direction(size_t p) const;
   const float* value(size_t s) const { return image_->pixel(pixel_index(s)); }
   // On the sphere every pixel is a sample, in pixel order, and no index table is stored.
   size_t pixel_index(size_t s) const { return pixel_index_.empty() ? s : pixel_index_[s]; }
