@@ -37,11 +37,11 @@ class CellWalk {
       const bool one_cell = c == cell(b.face, b.i1 - 1, b.j0) && c == cell(b.face, b.i0, b.j1 - 1) &&
                             c == cell(b.face, b.i1 - 1, b.j1 - 1) &&
                             (b.small() || c == cell(b.face, b.centre_i(), b.centre_j()));
-      if (!one_cell) return false;
+      if (!one_cell) return InputTiles::Split::kBoth;
       for (int j = b.j0; j < b.j1; ++j) {
         for (int i = b.i0; i < b.i1; ++i) visit(c, tiles_.index(b.face, i, j));
       }
-      return true;
+      return InputTiles::Split::kNone;
     };
     tiles_.walk(begin, end, take, [&](size_t s) { visit(model_.cell(target_.direction(s)), s); });
   }

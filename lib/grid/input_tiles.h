@@ -9,8 +9,8 @@
 // about 6000 samples per cell), the samples of one input tile mostly fall into one region. So
 // the walk goes through the input in kTile x kTile blocks of one face and offers each block to
 // the fit (take), which looks at a few of its samples (its corners and centre) and either
-// handles the whole block at once or refuses it; a refused block is split in four, down to
-// 2 x 2 blocks, whose samples, if refused too, go to the fit one by one (single). The cost is
+// handles the whole block at once or refuses it; a refused block is split in two (across the
+// direction in which its region changes, when take() knows it) or in four, down to 2 x 2 blocks, whose samples, if refused too, go to the fit one by one (single). The cost is
 // then proportional to the regions' perimeter in input pixels, not to their area.
 //
 // Tiles are used only when regions hold at least kMinSamplesPerTiledRegion samples on average
@@ -31,6 +31,10 @@ class InputTiles {
  public:
   static constexpr int kTile = 16;
   static constexpr size_t kMinSamplesPerTiledRegion = 4 * kTile * kTile;
+
+  // What take() does with a block: takes it whole (kNone), or refuses it and has it split
+  // across its columns (into a left and a right half), across its rows, or both (quarters).
+  enum class Split { kNone, kColumns, kRows, kBoth };
 
   // A block of samples [i0, i1) x [j0, j1) of one face.
   struct Block {
@@ -83,14 +87,19 @@ class InputTiles {
  private:
   template <class Take, class Single>
   void offer(const Block& b, Take& take, Single& single) const {
-    if (take(b)) return;
+    const Split split = take(b);
+    if (split == Split::kNone) return;
     if (b.small()) {
       for (int j = b.j0; j < b.j1; ++j) {
         for (int i = b.i0; i < b.i1; ++i) single(index(b.face, i, j));
       }
       return;
     }
-    const int im = b.i1 - b.i0 > 1 ? b.centre_i() : b.i1, jm = b.j1 - b.j0 > 1 ? b.centre_j() : b.j1;
+    // A block one sample wide (or tall) is split the other way.
+    const bool wide = b.i1 - b.i0 > 1, tall = b.j1 - b.j0 > 1;
+    bool split_i = wide && split != Split::kRows, split_j = tall && split != Split::kColumns;
+    if (!split_i && !split_j) split_i = wide, split_j = tall;
+    const int im = split_i ? b.centre_i() : b.i1, jm = split_j ? b.centre_j() : b.j1;
     offer({b.face, b.i0, im, b.j0, jm}, take, single);
     if (im < b.i1) offer({b.face, im, b.i1, b.j0, jm}, take, single);
     if (jm < b.j1) offer({b.face, b.i0, im, jm, b.j1}, take, single);

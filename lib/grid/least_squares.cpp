@@ -174,11 +174,15 @@ class TileLattice {
   }
 
   // The local point at pixel (i, j) of the current tile's face, i - ti in [0, kTile], likewise j;
-  // false where the model has none.
-  bool at(int i, int j, LocalPoint* p) {
+  // false where the model has none, and then *d is the pixel's direction (for taps()).
+  bool at(int i, int j, LocalPoint* p, Vec3* d = nullptr) {
     Entry& e = entries_[(j - tj_) * kSide + (i - ti_)];
-    if (e.state == kUnknown) e.state = model_.local_point(tiles_.direction(face_, i, j), &e.point) ? kLocal : kNone;
+    if (e.state == kUnknown) {
+      e.direction = tiles_.direction(face_, i, j);
+      e.state = model_.local_point(e.direction, &e.point) ? kLocal : kNone;
+    }
     *p = e.point;
+    if (d) *d = e.direction;
     return e.state == kLocal;
   }
 
@@ -186,6 +190,7 @@ class TileLattice {
   enum State : uint8_t { kUnknown, kLocal, kNone };
   struct Entry {
     LocalPoint point;
+    Vec3 direction;
     State state = kUnknown;
   };
   const GridModel& model_;
@@ -211,20 +216,29 @@ class BlockAccumulator {
 
   // The closed-form sums of block b when its local coordinates pass the checks; else a block
   // of at most 2 x 2 is added sample by sample from the samples' local points, and a larger one
-  // is refused (false). The local coordinates are interpolated between the block's first pixel
-  // and the first pixel past it (the face's last pixel at its edge), so that neighbouring
-  // blocks share corners (TileLattice).
-  bool add_block(const InputTiles::Block& b) {
+  // is refused: split across its columns when only its right corners are in another patch
+  // than its left ones, across its rows likewise, else in four. The local coordinates are
+  // interpolated between the block's first pixel and the first pixel past it (the face's last
+  // pixel at its edge), so that neighbouring blocks share corners (TileLattice).
+  InputTiles::Split add_block(const InputTiles::Block& b) {
+    using Split = InputTiles::Split;
     lattice_.enter(b);
-    const int e_i = std::min(b.i1, tiles_.width() - 1), e_j = std::min(b.j1, tiles_.height() - 1);
+    // A block one sample wide has one column of local coordinates (and no corner past it).
+    const int e_i = b.i1 - b.i0 > 1 ? std::min(b.i1, tiles_.width() - 1) : b.i0;
+    const int e_j = b.j1 - b.j0 > 1 ? std::min(b.j1, tiles_.height() - 1) : b.j0;
     const int ci[4] = {b.i0, e_i, b.i0, e_i}, cj[4] = {b.j0, b.j0, e_j, e_j};
     LocalPoint corner[4];
-    for (int k = 0; k < 4; ++k) {
-      if (!lattice_.at(ci[k], cj[k], &corner[k]) || !(corner[k].patch == corner[0].patch)) {
-        if (!b.small()) return false;
+    bool local = true;
+    for (int k = 0; k < 4; ++k) local = lattice_.at(ci[k], cj[k], &corner[k]) && local;
+    const auto same = [&](int k, int l) { return corner[k].patch == corner[l].patch; };
+    if (!local || !same(0, 1) || !same(0, 2) || !same(0, 3)) {
+      if (b.small()) {
         add_samples(b);
-        return true;
+        return Split::kNone;
       }
+      if (!local) return Split::kBoth;
+      const bool across_i = same(0, 2) && same(1, 3), across_j = same(0, 1) && same(2, 3);
+      return across_i ? Split::kColumns : across_j ? Split::kRows : Split::kBoth;
     }
     const BlockPoly<2> fx = bilinear(corner[0].fx, corner[1].fx, corner[2].fx, corner[3].fx);
     const BlockPoly<2> fy = bilinear(corner[0].fy, corner[1].fy, corner[2].fy, corner[3].fy);
@@ -238,17 +252,17 @@ class BlockAccumulator {
       double ex[2], ey[2];
       for (int k = 0; k < 2; ++k) {
         LocalPoint p;
-        if (!lattice_.at(mi[k], mj[k], &p) || !(p.patch == corner[0].patch)) return false;
+        if (!lattice_.at(mi[k], mj[k], &p) || !(p.patch == corner[0].patch)) return Split::kBoth;
         const double a = da > 0 ? (mi[k] - b.i0) / da : 0, bb = db > 0 ? (mj[k] - b.j0) / db : 0;
         ex[k] = fx.at(a, bb) - p.fx;
         ey[k] = fy.at(a, bb) - p.fy;
       }
       const double error = std::max({std::abs(ex[0]), std::abs(ex[1]), std::abs(ex[0] - ex[1]), std::abs(ey[0]),
                                       std::abs(ey[1]), std::abs(ey[0] - ey[1])});
-      if (!(error <= kMaxLocalError)) return false;
+      if (!(error <= kMaxLocalError)) return Split::kBoth;
     }
     add_moments(b, fx, fy, da, db, sums_of(corner[0].patch));
-    return true;
+    return Split::kNone;
   }
 
   // The samples of a block, each from its own local point (taps() where it has none).
@@ -256,8 +270,9 @@ class BlockAccumulator {
     for (int j = b.j0; j < b.j1; ++j) {
       for (int i = b.i0; i < b.i1; ++i) {
         LocalPoint p;
+        Vec3 d;
         Tap t[kMaxTaps];
-        const int n = lattice_.at(i, j, &p) ? model_.local_taps(p, t) : model_.taps(tiles_.direction(b.face, i, j), t);
+        const int n = lattice_.at(i, j, &p, &d) ? model_.local_taps(p, t) : model_.taps(d, t);
         equations_.add_sample(t, n, target_.value(tiles_.index(b.face, i, j)));
       }
     }
