@@ -317,17 +317,13 @@ class BlockAccumulator {
       for (int q = 0; q < 5; ++q, power *= bj) sb[q] += power;
       const float* v = target_.value(tiles_.index(b.face, b.i0, j));
       const int n = b.i1 - b.i0;
-      switch (c) {
-        case 1: row_moments<1>(v, n, a_of, a2_of, 1, row_moments_.data()); break;
-        case 3: row_moments<3>(v, n, a_of, a2_of, 3, row_moments_.data()); break;
-        case 4: row_moments<4>(v, n, a_of, a2_of, 4, row_moments_.data()); break;
-        default: row_moments<0>(v, n, a_of, a2_of, c, row_moments_.data()); break;
-      }
       const double bq[3] = {1, bj, bj * bj};
-      for (int p = 0; p < 3; ++p) {
-        for (int q = 0; q < 3; ++q) {
-          for (int ch = 0; ch < c; ++ch) block_moments_[(3 * p + q) * c + ch] += bq[q] * row_moments_[p * c + ch];
-        }
+      double* m = block_moments_.data();
+      switch (c) {
+        case 1: add_row_moments<1>(v, n, a_of, a2_of, bq, 1, row_moments_.data(), m); break;
+        case 3: add_row_moments<3>(v, n, a_of, a2_of, bq, 3, row_moments_.data(), m); break;
+        case 4: add_row_moments<4>(v, n, a_of, a2_of, bq, 4, row_moments_.data(), m); break;
+        default: add_row_moments<0>(v, n, a_of, a2_of, bq, c, row_moments_.data(), m); break;
       }
     }
     const BlockPoly<3> fx2 = fx * fx, fy2 = fy * fy, fxy = fx * fy;
@@ -351,11 +347,13 @@ class BlockAccumulator {
     }
   }
 
-  // r[p * c + ch] = sum_k a_k^p v_k[ch] (p <= 2) over one row of n samples with a2[k] = a[k]^2.
-  // C = c lets the sums live in registers (the loop runs once per sample); C = 0: any c.
+  // Adds one row of n samples, at row coordinate powers bq (1, b, b^2), to the value moments
+  // m[(3 p + q) c + ch] = sum a^p b^q v, a[k] and a2[k] = a[k]^2 the samples' a; r holds the
+  // row's sum_k a_k^p v_k (3 c values). C = c lets the sums live in registers (the inner loop
+  // runs once per sample); C = 0: any c.
   template <int C>
-  static void row_moments(const float* v, int n, const double* a, const double* a2, int c, double* r) {
-    constexpr int kMax = C > 0 ? C : 1;
+  static void add_row_moments(const float* v, int n, const double* a, const double* a2, const double* bq, int c,
+                              double* r, double* m) {
     if constexpr (C == 0) {
       std::fill(r, r + 3 * c, 0.0);
       for (int k = 0; k < n; ++k, v += c) {
@@ -366,7 +364,7 @@ class BlockAccumulator {
         }
       }
     } else {
-      double r0[kMax] = {}, r1[kMax] = {}, r2[kMax] = {};
+      double r0[C] = {}, r1[C] = {}, r2[C] = {};
       for (int k = 0; k < n; ++k, v += C) {
         for (int ch = 0; ch < C; ++ch) {
           const double x = v[ch];
@@ -379,6 +377,12 @@ class BlockAccumulator {
         r[ch] = r0[ch];
         r[C + ch] = r1[ch];
         r[2 * C + ch] = r2[ch];
+      }
+    }
+    const int cc = C > 0 ? C : c;
+    for (int p = 0; p < 3; ++p) {
+      for (int q = 0; q < 3; ++q) {
+        for (int ch = 0; ch < cc; ++ch) m[(3 * p + q) * cc + ch] += bq[q] * r[p * cc + ch];
       }
     }
   }
