@@ -7,13 +7,15 @@
 // (about 10x a plain pass over the samples). TapEvaluation::kBlocks avoids it on tiled inputs
 // (grid/input_tiles.h): within one interpolation patch (GridModel::local_point) the weights are
 // bilinear in the local coordinates (fx, fy), and over a small block of input pixels the local
-// coordinates are nearly bilinear in the pixel position. So a block whose corners, centre and
+// coordinates are nearly bilinear in the pixel position. So a block whose corners (its first
+// pixel and the first pixel past it in each direction, shared with its neighbours), centre and
 // the midpoint of its first row lie in one patch, and whose local coordinates at the centre and
 // that midpoint are within kMaxLocalError of the bilinear interpolation of the corners', is
 // summed in closed form: fx and fy are taken as that interpolation, which makes each product
 // w_k w_l and w_k v a polynomial in the pixel position, and its sum over the block follows from
 // power sums of the pixel coordinates and nine value moments per channel. The walk then reads
-// only the values of such a block; its per-sample work is smaller than a plain pass's.
+// only the values of such a block; its per-sample work is smaller than a plain pass's. A block
+// whose corners change patch only across its columns (rows) is split in two, else in four.
 //
 // What this changes: each sample's taps are evaluated at interpolated local coordinates, which
 // are off by at most about kMaxLocalError (the error of bilinear interpolation is largest at a
