@@ -146,6 +146,59 @@ struct PatchHash {
   }
 };
 
+// The local points of one tile's pixels and of the first column and row past it, each computed
+// (one inverse mapping) at most once, as the tile's blocks and their splits ask for them: a
+// block's corners are its first pixel and the first pixel past it, so they are shared with its
+// neighbours, and a parent's centre and edge midpoints are its children's corners. The column
+// past a tile is the next tile's first, kept when the walk moves on along the band.
+class TileLattice {
+ public:
+  static constexpr int kSide = InputTiles::kTile + 1;
+
+  TileLattice(const GridModel& model, const InputTiles& tiles) : model_(model), tiles_(tiles) {}
+
+  // Moves to the tile holding block b (tiles are kTile-aligned; the walk goes along a band).
+  void enter(const InputTiles::Block& b) {
+    const int ti = b.i0 - b.i0 % InputTiles::kTile, tj = b.j0 - b.j0 % InputTiles::kTile;
+    if (b.face == face_ && tj == tj_ && ti == ti_) return;
+    const bool next = b.face == face_ && tj == tj_ && ti == ti_ + InputTiles::kTile;
+    for (int y = 0; y < kSide; ++y) {
+      Entry* row = entries_ + y * kSide;
+      const Entry kept = row[kSide - 1];
+      for (int x = 0; x < kSide; ++x) row[x].state = kUnknown;
+      if (next) row[0] = kept;
+    }
+    face_ = b.face;
+    ti_ = ti;
+    tj_ = tj;
+  }
+
+  // The local point at pixel (i, j) of the current tile's face, i - ti in [0, kTile], likewise j;
+  // false where the model has none, and then *d is the pixel's direction (for taps()).
+  bool at(int i, int j, LocalPoint* p, Vec3* d = nullptr) {
+    Entry& e = entries_[(j - tj_) * kSide + (i - ti_)];
+    if (e.state == kUnknown) {
+      e.direction = tiles_.direction(face_, i, j);
+      e.state = model_.local_point(e.direction, &e.point) ? kLocal : kNone;
+    }
+    *p = e.point;
+    if (d) *d = e.direction;
+    return e.state == kLocal;
+  }
+
+ private:
+  enum State : uint8_t { kUnknown, kLocal, kNone };
+  struct Entry {
+    LocalPoint point;
+    Vec3 direction;
+    State state = kUnknown;
+  };
+  const GridModel& model_;
+  const InputTiles& tiles_;
+  int face_ = -1, ti_ = -1, tj_ = -1;
+  Entry entries_[kSide * kSide];
+};
+
 // The walk's state for one chunk of the input: the normal equations of the samples taken one by
 // one, and the sums of the patches the blocks fell into.
 class BlockAccumulator {
@@ -153,7 +206,7 @@ class BlockAccumulator {
   BlockAccumulator(const Target& target, const GridModel& model, const InputTiles& tiles)
       : target_(target), model_(model), tiles_(tiles), channels_(model.channels()),
         equations_(model.support_count(), model.channels()), row_moments_(3 * static_cast<size_t>(channels_)),
-        block_moments_(9 * static_cast<size_t>(channels_)) {}
+        block_moments_(9 * static_cast<size_t>(channels_)), lattice_(model, tiles) {}
 
   void add_sample(size_t s) {
     Tap t[kMaxTaps];
@@ -162,25 +215,34 @@ class BlockAccumulator {
   }
 
   // The closed-form sums of block b when its local coordinates pass the checks; else a block
-  // of at most 2 x 2 (all corners) is added sample by sample from the corners' local points,
-  // and a larger one is refused (false).
-  bool add_block(const InputTiles::Block& b) {
-    const int ci[4] = {b.i0, b.i1 - 1, b.i0, b.i1 - 1}, cj[4] = {b.j0, b.j0, b.j1 - 1, b.j1 - 1};
+  // of at most 2 x 2 is added sample by sample from the samples' local points, and a larger one
+  // is refused: split across its columns when only its right corners are in another patch
+  // than its left ones, across its rows likewise, else in four. The local coordinates are
+  // interpolated between the block's first pixel and the first pixel past it (the face's last
+  // pixel at its edge), so that neighbouring blocks share corners (TileLattice).
+  InputTiles::Split add_block(const InputTiles::Block& b) {
+    using Split = InputTiles::Split;
+    lattice_.enter(b);
+    // A block one sample wide has one column of local coordinates (and no corner past it).
+    const int e_i = b.i1 - b.i0 > 1 ? std::min(b.i1, tiles_.width() - 1) : b.i0;
+    const int e_j = b.j1 - b.j0 > 1 ? std::min(b.j1, tiles_.height() - 1) : b.j0;
+    const int ci[4] = {b.i0, e_i, b.i0, e_i}, cj[4] = {b.j0, b.j0, e_j, e_j};
     LocalPoint corner[4];
-    bool local[4];
-    bool one_patch = true;
-    for (int k = 0; k < 4 && (one_patch || b.small()); ++k) {
-      local[k] = model_.local_point(tiles_.direction(b.face, ci[k], cj[k]), &corner[k]);
-      one_patch = one_patch && local[k] && corner[k].patch == corner[0].patch;
-    }
-    if (!one_patch) {
-      if (!b.small()) return false;
-      add_corner_samples(b, corner, local);
-      return true;
+    bool local = true;
+    for (int k = 0; k < 4; ++k) local = lattice_.at(ci[k], cj[k], &corner[k]) && local;
+    const auto same = [&](int k, int l) { return corner[k].patch == corner[l].patch; };
+    if (!local || !same(0, 1) || !same(0, 2) || !same(0, 3)) {
+      if (b.small()) {
+        add_samples(b);
+        return Split::kNone;
+      }
+      if (!local) return Split::kBoth;
+      const bool across_i = same(0, 2) && same(1, 3), across_j = same(0, 1) && same(2, 3);
+      return across_i ? Split::kColumns : across_j ? Split::kRows : Split::kBoth;
     }
     const BlockPoly<2> fx = bilinear(corner[0].fx, corner[1].fx, corner[2].fx, corner[3].fx);
     const BlockPoly<2> fy = bilinear(corner[0].fy, corner[1].fy, corner[2].fy, corner[3].fy);
-    const double da = b.i1 - 1 - b.i0, db = b.j1 - 1 - b.j0;
+    const double da = e_i - b.i0, db = e_j - b.j0;
     if (!b.small()) {
       // Bilinear interpolation's error is e = alpha a (1 - a) + beta b (1 - b) to second order
       // (the a b term is reproduced): the centre gives (alpha + beta) / 4, the midpoint of the
@@ -190,31 +252,28 @@ class BlockAccumulator {
       double ex[2], ey[2];
       for (int k = 0; k < 2; ++k) {
         LocalPoint p;
-        if (!model_.local_point(tiles_.direction(b.face, mi[k], mj[k]), &p) || !(p.patch == corner[0].patch)) {
-          return false;
-        }
+        if (!lattice_.at(mi[k], mj[k], &p) || !(p.patch == corner[0].patch)) return Split::kBoth;
         const double a = da > 0 ? (mi[k] - b.i0) / da : 0, bb = db > 0 ? (mj[k] - b.j0) / db : 0;
         ex[k] = fx.at(a, bb) - p.fx;
         ey[k] = fy.at(a, bb) - p.fy;
       }
       const double error = std::max({std::abs(ex[0]), std::abs(ex[1]), std::abs(ex[0] - ex[1]), std::abs(ey[0]),
                                       std::abs(ey[1]), std::abs(ey[0] - ey[1])});
-      if (!(error <= kMaxLocalError)) return false;
+      if (!(error <= kMaxLocalError)) return Split::kBoth;
     }
     add_moments(b, fx, fy, da, db, sums_of(corner[0].patch));
-    return true;
+    return Split::kNone;
   }
 
-  // The samples of a block of at most 2 x 2, each once: corner k is (i1 - 1 if k & 1 else i0,
-  // j1 - 1 if k & 2 else j0).
-  void add_corner_samples(const InputTiles::Block& b, const LocalPoint* corner, const bool* local) {
+  // The samples of a block, each from its own local point (taps() where it has none).
+  void add_samples(const InputTiles::Block& b) {
     for (int j = b.j0; j < b.j1; ++j) {
       for (int i = b.i0; i < b.i1; ++i) {
-        const int k = (i > b.i0 ? 1 : 0) + (j > b.j0 ? 2 : 0);
-        const size_t s = tiles_.index(b.face, i, j);
+        LocalPoint p;
+        Vec3 d;
         Tap t[kMaxTaps];
-        const int n = local[k] ? model_.local_taps(corner[k], t) : model_.taps(target_.direction(s), t);
-        equations_.add_sample(t, n, target_.value(s));
+        const int n = lattice_.at(i, j, &p, &d) ? model_.local_taps(p, t) : model_.taps(d, t);
+        equations_.add_sample(t, n, target_.value(tiles_.index(b.face, i, j)));
       }
     }
   }
@@ -256,23 +315,15 @@ class BlockAccumulator {
       const double bj = db > 0 ? (j - b.j0) / db : 0;
       double power = 1;
       for (int q = 0; q < 5; ++q, power *= bj) sb[q] += power;
-      std::fill(row_moments_.begin(), row_moments_.end(), 0.0);
-      double* r0 = row_moments_.data();
-      double* r1 = r0 + c;
-      double* r2 = r1 + c;
       const float* v = target_.value(tiles_.index(b.face, b.i0, j));
-      for (int k = 0; k < b.i1 - b.i0; ++k, v += c) {
-        for (int ch = 0; ch < c; ++ch) {
-          r0[ch] += v[ch];
-          r1[ch] += a_of[k] * v[ch];
-          r2[ch] += a2_of[k] * v[ch];
-        }
-      }
+      const int n = b.i1 - b.i0;
       const double bq[3] = {1, bj, bj * bj};
-      for (int p = 0; p < 3; ++p) {
-        for (int q = 0; q < 3; ++q) {
-          for (int ch = 0; ch < c; ++ch) block_moments_[(3 * p + q) * c + ch] += bq[q] * row_moments_[p * c + ch];
-        }
+      double* m = block_moments_.data();
+      switch (c) {
+        case 1: add_row_moments<1>(v, n, a_of, a2_of, bq, 1, row_moments_.data(), m); break;
+        case 3: add_row_moments<3>(v, n, a_of, a2_of, bq, 3, row_moments_.data(), m); break;
+        case 4: add_row_moments<4>(v, n, a_of, a2_of, bq, 4, row_moments_.data(), m); break;
+        default: add_row_moments<0>(v, n, a_of, a2_of, bq, c, row_moments_.data(), m); break;
       }
     }
     const BlockPoly<3> fx2 = fx * fx, fy2 = fy * fy, fxy = fx * fy;
@@ -293,6 +344,46 @@ class BlockAccumulator {
       sums.value[1 * c + ch] += value_sum(fy, ch);   // p = 0, q = 1
       sums.value[2 * c + ch] += value_sum(fx, ch);   // p = 1, q = 0
       sums.value[3 * c + ch] += value_sum(fxy, ch);  // p = q = 1
+    }
+  }
+
+  // Adds one row of n samples, at row coordinate powers bq (1, b, b^2), to the value moments
+  // m[(3 p + q) c + ch] = sum a^p b^q v, a[k] and a2[k] = a[k]^2 the samples' a; r holds the
+  // row's sum_k a_k^p v_k (3 c values). C = c lets the sums live in registers (the inner loop
+  // runs once per sample); C = 0: any c.
+  template <int C>
+  static void add_row_moments(const float* v, int n, const double* a, const double* a2, const double* bq, int c,
+                              double* r, double* m) {
+    if constexpr (C == 0) {
+      std::fill(r, r + 3 * c, 0.0);
+      for (int k = 0; k < n; ++k, v += c) {
+        for (int ch = 0; ch < c; ++ch) {
+          r[ch] += v[ch];
+          r[c + ch] += a[k] * v[ch];
+          r[2 * c + ch] += a2[k] * v[ch];
+        }
+      }
+    } else {
+      double r0[C] = {}, r1[C] = {}, r2[C] = {};
+      for (int k = 0; k < n; ++k, v += C) {
+        for (int ch = 0; ch < C; ++ch) {
+          const double x = v[ch];
+          r0[ch] += x;
+          r1[ch] += a[k] * x;
+          r2[ch] += a2[k] * x;
+        }
+      }
+      for (int ch = 0; ch < C; ++ch) {
+        r[ch] = r0[ch];
+        r[C + ch] = r1[ch];
+        r[2 * C + ch] = r2[ch];
+      }
+    }
+    const int cc = C > 0 ? C : c;
+    for (int p = 0; p < 3; ++p) {
+      for (int q = 0; q < 3; ++q) {
+        for (int ch = 0; ch < cc; ++ch) m[(3 * p + q) * cc + ch] += bq[q] * r[p * cc + ch];
+      }
     }
   }
 
@@ -376,6 +467,7 @@ class BlockAccumulator {
   std::unordered_map<LocalPoint::Patch, size_t, PatchHash> patch_index_;
   size_t last_ = 0;
   std::vector<double> row_moments_, block_moments_;
+  TileLattice lattice_;
 };
 
 NormalEquations accumulate(const Target& target, const GridModel& model, TapEvaluation evaluation, int threads) {
