@@ -14,7 +14,10 @@
 #include <cstdlib>
 #include <cstring>
 #include <filesystem>
+#include <fstream>
+#include <iterator>
 #include <numeric>
+#include <random>
 #include <string>
 #include <vector>
 
@@ -186,6 +189,43 @@ TEST_CASE("EXR read through OpenEXR matches the OpenImageIO module: types, chann
     }
   }
   fs::remove_all(dir);
+}
+
+TEST_CASE("a truncated or damaged ZIP EXR is a clear error naming the file, never a crash", "[io]") {
+  // The fast ZIP path (exr_zip_scanlines.h) inflates chunks itself: its failures must surface
+  // like OpenEXR's own. A smooth 2:1 equirect, so that its chunks are compressed.
+  const fs::path dir = scratch_folder("exr_damaged");
+  const std::string good = (dir / "good.exr").string();
+  ExrSpec spec{{"R", "G", "B"}, Imf::HALF, 64, 32};
+  write_test_exr(good, spec);
+  REQUIRE(read_spherical_image(good).ok());
+  std::ifstream in(good, std::ios::binary);
+  const std::vector<char> bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  REQUIRE(bytes.size() > 600);
+  auto write = [&](const std::string& path, const std::vector<char>& content) {
+    std::ofstream out(path, std::ios::binary);
+    out.write(content.data(), static_cast<std::streamsize>(content.size()));
+  };
+  const std::string truncated = (dir / "truncated.exr").string();
+  write(truncated, std::vector<char>(bytes.begin(), bytes.begin() + static_cast<std::ptrdiff_t>(bytes.size() - 40)));
+  auto r = read_spherical_image(truncated);
+  REQUIRE_FALSE(r.ok());
+  CHECK_THAT(r.status().message(), Catch::Contains(truncated));
+  // Chunk bytes overwritten (past the header and offset table): refused or read, never a crash.
+  std::mt19937 rng(12);
+  int refused = 0;
+  for (int trial = 0; trial < 30; ++trial) {
+    std::vector<char> damaged = bytes;
+    for (int k = 0; k < 8; ++k) damaged[bytes.size() / 2 + rng() % (bytes.size() / 2)] = static_cast<char>(rng());
+    const std::string path = (dir / "damaged.exr").string();
+    write(path, damaged);
+    auto d = read_spherical_image(path);
+    if (!d.ok()) {
+      ++refused;
+      CHECK_THAT(d.status().message(), Catch::Contains(path));
+    }
+  }
+  CHECK(refused > 0);
 }
 
 TEST_CASE("a spherical image in an EXR with a data window offset reads its data window", "[io]") {
