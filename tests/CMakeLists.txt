@@ -12,6 +12,8 @@ target_link_libraries(sphc_tests PRIVATE sphc::lib Catch2::Catch2 OpenImageIO::O
 target_link_libraries(sphc_tests PRIVATE Imath::Imath OpenEXR::OpenEXR)
 target_compile_definitions(sphc_tests PRIVATE
   SPHC_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
-  SPHC_BINARY="$<TARGET_FILE:sphc>")
+  SPHC_BINARY="$<TARGET_FILE:sphc>"
+  SPHC_CMAKE_COMMAND="${CMAKE_COMMAND}"
+  SPHC_BUILD_DIR="${PROJECT_BINARY_DIR}")
 add_dependencies(sphc_tests sphc)
 catch_discover_tests(sphc_tests WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})

@@ -19,6 +19,7 @@ constexpr const char* kModuleFile = "libsphc_oiio.so";
 constexpr size_t kErrorSize = 2048;
 
 struct OiioModule {
+  std::string path;  // where it was loaded from
   decltype(&sphc_oiio_open) open = nullptr;
   decltype(&sphc_oiio_read) read = nullptr;
   decltype(&sphc_oiio_close) close = nullptr;
@@ -32,7 +33,7 @@ std::vector<std::string> module_candidates() {
   const fs::path executable = fs::read_symlink("/proc/self/exe", ec);
   if (!ec) {
     candidates.push_back((executable.parent_path() / kModuleFile).string());
-    candidates.push_back((executable.parent_path() / ".." / "lib" / "sphc" / kModuleFile).string());
+    candidates.push_back((executable.parent_path().parent_path() / "lib" / "sphc" / kModuleFile).string());
   }
   candidates.push_back(SPHC_OIIO_MODULE_BUILD_PATH);
   return candidates;
@@ -56,6 +57,7 @@ Result<OiioModule> load_module() {
     }
     decltype(&sphc_oiio_abi_version) version = nullptr;
     OiioModule module;
+    module.path = path;
     if (!resolve(handle, "sphc_oiio_abi_version", &version) || !resolve(handle, "sphc_oiio_open", &module.open) ||
         !resolve(handle, "sphc_oiio_read", &module.read) || !resolve(handle, "sphc_oiio_close", &module.close) ||
         !resolve(handle, "sphc_oiio_write", &module.write)) {
@@ -123,6 +125,12 @@ Result<std::unique_ptr<RasterInput>> open_with_oiio_module(const std::string& pa
   raster.dds_cube = header.dds_cube != 0;
   raster.dds_cube_sides = header.dds_cube_sides;
   return std::unique_ptr<RasterInput>(std::make_unique<ModuleInput>(module.value(), input, path, std::move(raster)));
+}
+
+Result<std::string> oiio_module_path() {
+  const Result<OiioModule>& module = oiio_module();
+  if (!module) return module.status();
+  return module->path;
 }
 
 Status write_with_oiio_module(const std::string& path, int width, int height, int channels, SampleType type,

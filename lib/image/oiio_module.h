@@ -16,6 +16,8 @@
 namespace sphc {
 
 Result<std::unique_ptr<RasterInput>> open_with_oiio_module(const std::string& path);
+// The file the module was loaded from (loading it if not yet), or why none loads.
+Result<std::string> oiio_module_path();
 // Errors do not name `path` (raster_file.h, write_raster).
 Status write_with_oiio_module(const std::string& path, int width, int height, int channels, SampleType type,
                               const void* pixels);

@@ -44,14 +44,13 @@ inline std::string slurp(const std::string& path) {
   return ss.str();
 }
 
-// `args` is appended to the binary path as is (quote paths with spaces yourself); `environment`
-// ("NAME=value ...") is set for this run only.
-inline RunResult run_sphc(const std::string& args, const std::string& environment = "") {
+// Runs a shell command line as is, with stdin from /dev/null.
+inline RunResult run_command(const std::string& command) {
   static int counter = 0;
   const auto dir = std::filesystem::temp_directory_path();
   const std::string tag = std::to_string(::getpid()) + "-" + std::to_string(counter++);
   const std::string out = (dir / ("sphc-out-" + tag)).string(), err = (dir / ("sphc-err-" + tag)).string();
-  const std::string cmd = (environment.empty() ? "" : environment + " ") + std::string(SPHC_BINARY) + " " + args + " >" + out + " 2>" + err + " </dev/null";
+  const std::string cmd = command + " >" + out + " 2>" + err + " </dev/null";
   const int status = std::system(cmd.c_str());
   RunResult r;
   r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
@@ -60,6 +59,12 @@ inline RunResult run_sphc(const std::string& args, const std::string& environmen
   std::filesystem::remove(out);
   std::filesystem::remove(err);
   return r;
+}
+
+// `args` is appended to the binary path as is (quote paths with spaces yourself); `environment`
+// ("NAME=value ...") is set for this run only.
+inline RunResult run_sphc(const std::string& args, const std::string& environment = "") {
+  return run_command((environment.empty() ? "" : environment + " ") + std::string(SPHC_BINARY) + " " + args);
 }
 
 inline std::string source_path(const std::string& relative) { return std::string(SPHC_SOURCE_DIR) + "/" + relative; }
