@@ -58,6 +58,7 @@ struct Command {
   std::function<int()> run;
 };
 Command add_encode_command(CLI::App& app, const GlobalOptions& global);
+Command add_formats_command(CLI::App& app, const GlobalOptions& global);
 Command add_decode_command(CLI::App& app, const GlobalOptions& global);
 Command add_info_command(CLI::App& app, const GlobalOptions& global);
 Command add_models_command(CLI::App& app, const GlobalOptions& global);

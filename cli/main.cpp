@@ -6,21 +6,14 @@
 
 #include "cli/common.h"
 #include "format/blob.h"
-#include "image/oiio_module.h"
 
 int main(int argc, char** argv) {
   using namespace sphc::cli;
   CLI::App app{"sphc: compress spherical functions (environment maps, light probes, NDFs) at a byte budget"};
   app.require_subcommand(1);
   app.fallthrough();  // -q and -v may follow the subcommand
-  // The newest blob format this build writes (format/blob.h), not a copy of it, and where the
-  // image formats but EXR come from: an installed sphc that cannot find its module says so here.
-  app.set_version_flag("--version", [] {
-    const sphc::Result<std::string> module = sphc::oiio_module_path();
-    return "sphc " SPHC_VERSION " (blob format version " + std::to_string(sphc::format::kFormatVersion) +
-           ")\nimage formats: EXR built in; HDR, PFM, PNG, JPEG, TIFF, WebP through " +
-           (module ? module.value() : "nothing: " + module.status().message());
-  });
+  // The newest blob format this build writes (format/blob.h), not a copy of it.
+  app.set_version_flag("--version", "sphc 0.1.0 (blob format version " + std::to_string(sphc::format::kFormatVersion) + ")");
   GlobalOptions global;
   app.add_flag("-q,--quiet", global.quiet, "only errors on stderr");
   app.add_flag("-v,--verbose", global.verbose, "more detail on stderr (-vv: even more)");
@@ -28,6 +21,7 @@ int main(int argc, char** argv) {
   const std::vector<Command> commands = {
       add_encode_command(app, global), add_decode_command(app, global), add_info_command(app, global),
       add_models_command(app, global), add_metrics_command(app, global), add_eval_command(app, global),
+      add_formats_command(app, global),
   };
   try {
     app.parse(argc, argv);

@@ -2,6 +2,7 @@
 // installed tree (lib/sphc/ beside bin/), not only through the build tree's compiled-in path.
 #include <catch2/catch.hpp>
 #include <filesystem>
+#include <nlohmann/json.hpp>
 #include <string>
 
 #include "cli/cli_runner.h"
@@ -19,10 +20,10 @@ TEST_CASE("an installed sphc loads its own OpenImageIO module and reads a JPEG c
   REQUIRE(exists(sphc));
   REQUIRE(exists(module));
 
-  const RunResult version = run_command(sphc + " --version");
-  INFO(version.out << version.err);
-  REQUIRE(version.code == 0);
-  CHECK(version.out.find("through " + module) != std::string::npos);
+  const RunResult formats = run_command(sphc + " formats --json");
+  INFO(formats.out << formats.err);
+  REQUIRE(formats.code == 0);
+  CHECK(nlohmann::json::parse(formats.out)["oiio_module"] == module);
 
   // A non-EXR input goes through the module: the installed binary encodes and decodes it.
   const std::string blob = dir / "stars.sphc", back = dir / "back.png";
@@ -34,4 +35,16 @@ TEST_CASE("an installed sphc loads its own OpenImageIO module and reads a JPEG c
   INFO(decode.err);
   REQUIRE(decode.code == 0);
   CHECK(std::filesystem::file_size(back) > 0);
+}
+
+TEST_CASE("sphc formats exits 1 and says where it looked when the OpenImageIO module is missing", "[cli]") {
+  TempDir dir;
+  const std::string missing = dir / "libsphc_oiio.so";
+  const RunResult r = run_sphc("formats --json", "SPHC_OIIO_MODULE=" + missing);
+  INFO(r.out << r.err);
+  CHECK(r.code == 1);
+  const nlohmann::json j = nlohmann::json::parse(r.out);
+  CHECK(j["oiio_module"].is_null());
+  CHECK(j["oiio_module_error"].get<std::string>().find(missing) != std::string::npos);
+  CHECK(run_sphc("formats", "").code == 0);
 }
