@@ -9,6 +9,7 @@
 
 #include "core/parallel.h"
 #include "grid/input_tiles.h"
+#include "grid/tile_lattice.h"
 
 namespace sphc {
 namespace {
@@ -146,57 +147,36 @@ struct PatchHash {
   }
 };
 
-// The local points of one tile's pixels and of the first column and row past it, each computed
-// (one inverse mapping) at most once, as the tile's blocks and their splits ask for them: a
-// block's corners are its first pixel and the first pixel past it, so they are shared with its
-// neighbours, and a parent's centre and edge midpoints are its children's corners. The column
-// past a tile is the next tile's first, kept when the walk moves on along the band.
-class TileLattice {
+// The local points of a tile lattice (grid/tile_lattice.h), with the pixels' directions.
+class LocalPointLattice {
  public:
-  static constexpr int kSide = InputTiles::kTile + 1;
+  LocalPointLattice(const GridModel& model, const InputTiles& tiles) : model_(model), tiles_(tiles) {}
 
-  TileLattice(const GridModel& model, const InputTiles& tiles) : model_(model), tiles_(tiles) {}
-
-  // Moves to the tile holding block b (tiles are kTile-aligned; the walk goes along a band).
-  void enter(const InputTiles::Block& b) {
-    const int ti = b.i0 - b.i0 % InputTiles::kTile, tj = b.j0 - b.j0 % InputTiles::kTile;
-    if (b.face == face_ && tj == tj_ && ti == ti_) return;
-    const bool next = b.face == face_ && tj == tj_ && ti == ti_ + InputTiles::kTile;
-    for (int y = 0; y < kSide; ++y) {
-      Entry* row = entries_ + y * kSide;
-      const Entry kept = row[kSide - 1];
-      for (int x = 0; x < kSide; ++x) row[x].state = kUnknown;
-      if (next) row[0] = kept;
-    }
-    face_ = b.face;
-    ti_ = ti;
-    tj_ = tj;
-  }
+  void enter(const InputTiles::Block& b) { lattice_.enter(b); }
 
   // The local point at pixel (i, j) of the current tile's face, i - ti in [0, kTile], likewise j;
   // false where the model has none, and then *d is the pixel's direction (for taps()).
   bool at(int i, int j, LocalPoint* p, Vec3* d = nullptr) {
-    Entry& e = entries_[(j - tj_) * kSide + (i - ti_)];
-    if (e.state == kUnknown) {
-      e.direction = tiles_.direction(face_, i, j);
-      e.state = model_.local_point(e.direction, &e.point) ? kLocal : kNone;
-    }
+    const Entry& e = lattice_.at(i, j, [&](int face, int pi, int pj) {
+      Entry computed;
+      computed.direction = tiles_.direction(face, pi, pj);
+      computed.local = model_.local_point(computed.direction, &computed.point);
+      return computed;
+    });
     *p = e.point;
     if (d) *d = e.direction;
-    return e.state == kLocal;
+    return e.local;
   }
 
  private:
-  enum State : uint8_t { kUnknown, kLocal, kNone };
   struct Entry {
     LocalPoint point;
     Vec3 direction;
-    State state = kUnknown;
+    bool local = false;
   };
   const GridModel& model_;
   const InputTiles& tiles_;
-  int face_ = -1, ti_ = -1, tj_ = -1;
-  Entry entries_[kSide * kSide];
+  TileLattice<Entry> lattice_;
 };
 
 // The walk's state for one chunk of the input: the normal equations of the samples taken one by
@@ -467,7 +447,7 @@ class BlockAccumulator {
   std::unordered_map<LocalPoint::Patch, size_t, PatchHash> patch_index_;
   size_t last_ = 0;
   std::vector<double> row_moments_, block_moments_;
-  TileLattice lattice_;
+  LocalPointLattice lattice_;
 };
 
 NormalEquations accumulate(const Target& target, const GridModel& model, TapEvaluation evaluation, int threads) {
