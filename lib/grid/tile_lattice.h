@@ -7,6 +7,8 @@
 // local points (grid/least_squares.cpp), the area fit cells (grid/cell_walk.h).
 #pragma once
 
+#include <cstdint>
+
 #include "grid/input_tiles.h"
 
 namespace sphc {
@@ -17,15 +19,17 @@ class TileLattice {
   static constexpr int kSide = InputTiles::kTile + 1;
 
   // Moves to the tile holding block b (tiles are kTile-aligned; the walk goes along a band).
+  // Entries of earlier tiles are told apart by their tile number, so moving on clears nothing.
   void enter(const InputTiles::Block& b) {
     const int ti = b.i0 - b.i0 % InputTiles::kTile, tj = b.j0 - b.j0 % InputTiles::kTile;
     if (b.face == face_ && tj == tj_ && ti == ti_) return;
     const bool next = b.face == face_ && tj == tj_ && ti == ti_ + InputTiles::kTile;
-    for (int y = 0; y < kSide; ++y) {
-      Entry* row = entries_ + y * kSide;
-      const Entry kept = row[kSide - 1];
-      for (int x = 0; x < kSide; ++x) row[x].known = false;
-      if (next) row[0] = kept;
+    ++tile_;
+    if (next) {
+      for (int y = 0; y < kSide; ++y) {
+        const Entry& kept = entries_[y * kSide + kSide - 1];
+        if (kept.tile == tile_ - 1) entries_[y * kSide] = {kept.value, tile_};
+      }
     }
     face_ = b.face;
     ti_ = ti;
@@ -37,19 +41,17 @@ class TileLattice {
   template <class Compute>
   const Value& at(int i, int j, Compute&& compute) {
     Entry& e = entries_[(j - tj_) * kSide + (i - ti_)];
-    if (!e.known) {
-      e.value = compute(face_, i, j);
-      e.known = true;
-    }
+    if (e.tile != tile_) e = {compute(face_, i, j), tile_};
     return e.value;
   }
 
  private:
   struct Entry {
     Value value;
-    bool known = false;
+    uint64_t tile = 0;  // the tile it was computed in; tile_ counts from 1
   };
   int face_ = -1, ti_ = -1, tj_ = -1;
+  uint64_t tile_ = 0;
   Entry entries_[kSide * kSide];
 };
 
