@@ -82,7 +82,7 @@ class InputTiles {
   int height() const { return height_; }
   size_t index(int face, int i, int j) const { return (static_cast<size_t>(face) * height_ + j) * width_ + i; }
   // Computed, not read from the target's array: the walk asks for few, far-apart directions.
-  Vec3 direction(int face, int i, int j) const { return target_.pixel_direction(index(face, i, j)); }
+  Vec3 direction(int face, int i, int j) const { return target_.pixel_direction(face, i, j); }
 
  private:
   template <class Take, class Single>

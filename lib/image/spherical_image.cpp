@@ -32,7 +32,10 @@ Vec3 SphericalImage::pixel_direction(size_t index) const {
   const size_t per_face = static_cast<size_t>(width_) * height_;
   const int face = static_cast<int>(index / per_face);
   const size_t rem = index % per_face;
-  const int j = static_cast<int>(rem / width_), i = static_cast<int>(rem % width_);
+  return pixel_direction(face, static_cast<int>(rem % width_), static_cast<int>(rem / width_));
+}
+
+Vec3 SphericalImage::pixel_direction(int face, int i, int j) const {
   if (geometry_ == ImageGeometry::kCube) {
     return cube_direction(face, (i + 0.5) / width_, (j + 0.5) / height_);
   }

@@ -41,8 +41,10 @@ class SphericalImage {
   size_t index(int face, int i, int j) const {
     return (static_cast<size_t>(face) * height_ + j) * width_ + i;
   }
-  // The unit direction through the centre of pixel `index`.
+  // The unit direction through the centre of pixel `index`, or of pixel (face, i, j) (the same
+  // numbers, without the divisions that split an index).
   Vec3 pixel_direction(size_t index) const;
+  Vec3 pixel_direction(int face, int i, int j) const;
   // The exact solid angle the pixel covers.
   double pixel_solid_angle(size_t index) const;
   // Continuous bilinear lookup, seamless across cube edges, the equirect wrap and the poles.

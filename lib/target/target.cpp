@@ -83,7 +83,12 @@ Target::Target(const SphericalImage& image, Domain domain, int threads)
 Vec3 Target::pixel_direction(size_t p) const {
   const SphericalImage& image = *image_;
   if (image.geometry() == ImageGeometry::kCube) return image.pixel_direction(p);
-  const size_t w = static_cast<size_t>(image.width()), j = p / w, i = p % w;
+  const size_t w = static_cast<size_t>(image.width());
+  return pixel_direction(0, static_cast<int>(p % w), static_cast<int>(p / w));
+}
+
+Vec3 Target::pixel_direction(int face, int i, int j) const {
+  if (image_->geometry() == ImageGeometry::kCube) return image_->pixel_direction(face, i, j);
   return Vec3(tables_.sin_theta[j] * tables_.cos_phi[i], tables_.sin_theta[j] * tables_.sin_phi[i],
               tables_.cos_theta[j]);
 }

@@ -37,6 +37,9 @@ class Target {
   // where s = p): for walks that need the directions of a few pixels spread over the input, to
   // which reading the per-sample array costs a cache miss each.
   Vec3 pixel_direction(size_t p) const;
+  // The same for pixel (face, i, j) of the image (face 0 of an equirect), without the divisions
+  // that split an index.
+  Vec3 pixel_direction(int face, int i, int j) const;
   const float* value(size_t s) const { return image_->pixel(pixel_index(s)); }
   // On the sphere every pixel is a sample, in pixel order, and no index table is stored.
   size_t pixel_index(size_t s) const { return pixel_index_.empty() ? s : pixel_index_[s]; }
