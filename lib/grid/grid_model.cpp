@@ -69,6 +69,28 @@ int largest_tap(const Tap* t, int n) {
   return best;
 }
 
+// Adds a run of n samples of one cell, solid angles w[k] and values v[k * c + ch], to the
+// cell's sums sum[ch] and weight, in sample order (the order the per-sample loop had, so the
+// sums are the same numbers). C = c keeps the sums in registers; C = 0: any c.
+template <int C>
+void add_run(const double* w, const float* v, size_t n, int c, double* sum, double& weight) {
+  if constexpr (C == 0) {
+    for (size_t k = 0; k < n; ++k, v += c) {
+      for (int ch = 0; ch < c; ++ch) sum[ch] += w[k] * v[ch];
+      weight += w[k];
+    }
+  } else {
+    double r[C], total = weight;
+    for (int ch = 0; ch < C; ++ch) r[ch] = sum[ch];
+    for (size_t k = 0; k < n; ++k, v += C) {
+      for (int ch = 0; ch < C; ++ch) r[ch] += w[k] * v[ch];
+      total += w[k];
+    }
+    for (int ch = 0; ch < C; ++ch) sum[ch] = r[ch];
+    weight = total;
+  }
+}
+
 }  // namespace
 
 uint32_t GridModel::cell(const Vec3& d) const {
@@ -102,15 +124,20 @@ Status GridModel::fit_area(const Target& target, const FitOptions& options) {
   const CellWalk walk(target, *this);
   const size_t chunk_samples = std::max<size_t>(65536, 4 * m);
   const size_t chunk = (chunk_samples + walk.samples_per_unit() - 1) / walk.samples_per_unit();
+  const double* solid_angle = target.solid_angles().data();
   Acc total = parallel_reduce(
       walk.unit_count(), chunk, options.threads, Acc{},
       [&](size_t begin, size_t end) {
         Acc a{std::vector<double>(m * c, 0.0), std::vector<double>(m, 0.0)};
-        walk.walk(begin, end, [&](uint32_t cell, size_t s) {
-          const double w = target.solid_angle(s);
-          const float* v = target.value(s);
-          for (int ch = 0; ch < c; ++ch) a.sum[cell * c + ch] += w * v[ch];
-          a.weight[cell] += w;
+        // A run's values are consecutive (CellWalk::walk).
+        walk.walk(begin, end, [&](uint32_t cell, size_t s, size_t n) {
+          double* sum = a.sum.data() + static_cast<size_t>(cell) * c;
+          switch (c) {
+            case 1: add_run<1>(solid_angle + s, target.value(s), n, c, sum, a.weight[cell]); break;
+            case 3: add_run<3>(solid_angle + s, target.value(s), n, c, sum, a.weight[cell]); break;
+            case 4: add_run<4>(solid_angle + s, target.value(s), n, c, sum, a.weight[cell]); break;
+            default: add_run<0>(solid_angle + s, target.value(s), n, c, sum, a.weight[cell]); break;
+          }
         });
         return a;
       },

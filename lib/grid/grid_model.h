@@ -56,6 +56,10 @@ class GridModel : public Model {
   // The default evaluates taps(); overrides must return the same support (the family test
   // checks it) and exist only to be faster.
   virtual uint32_t cell(const Vec3& d) const;
+  // False for a cell that need not be convex in its chart (the polar grids' pole cells, whose
+  // border with the first row the interpolation weights notch): the area fit's block walk then
+  // looks at a block's whole border before giving the block to it (grid/cell_walk.h).
+  virtual bool convex_cell(uint32_t /*cell*/) const { return true; }
   // A direction inside the support's cell (used for supports without samples).
   virtual Vec3 support_direction(size_t index) const = 0;
 

@@ -103,6 +103,8 @@ class PolarModel final : public GridModel, private ChartMapping {
     return static_cast<uint32_t>((y - j0 > 0.5 ? j0 + 1 : j0) * columns_ + i);
   }
 
+  // The pole cells: the first row's cells reach into them at every column centre.
+  bool convex_cell(uint32_t cell) const override { return cell < texels(); }
   Vec3 support_direction(size_t index) const override {
     if (index == texels()) return Vec3(0, 0, 1);
     if (index == texels() + 1) return Vec3(0, 0, -1);

@@ -2,8 +2,10 @@
 // (the way pbrt tests all its filters in one loop).
 #include <catch2/catch.hpp>
 
+#include <algorithm>
 #include <cmath>
 #include <random>
+#include <vector>
 
 #include "codec/codec.h"
 #include "grid/cell_walk.h"
@@ -195,26 +197,48 @@ TEST_CASE("every grid model: the local form gives the taps, bilinear in each pat
   }
 }
 
-// The area fit's block shortcut (grid/cell_walk.h) gives whole input blocks to one cell when
-// their corners and centre agree. Measured here against cell() per sample on a cube and an
-// equirect input, at budgets where the shortcut is used: the samples assigned differently
-// must be a vanishing fraction (the bulge of a tile edge is second order; the polar grids'
-// scalloped pole cells give a few).
+// The area fit's block walk (grid/cell_walk.h) gives whole input blocks to one cell when their
+// corners and centre agree (and, for cells that are not convex, their border). Measured here
+// against cell() per sample on a cube and an equirect input, at budgets where the walk is
+// tiled; and the fit's values against the per-sample definition: each support the
+// solid-angle-weighted mean of the samples in its cell.
 TEST_CASE("every grid model: the tiled cell walk agrees with cell per sample", "[grid]") {
-  auto zero = [](const Vec3&, float* out) { out[0] = 0; };
-  grid_test::for_each_model_on_tiled_inputs(zero, [](const GridModel& model, const Target& target) {
+  auto wave = [](const Vec3& d, float* out) { out[0] = static_cast<float>(0.5 + 0.3 * d.x * d.y - 0.2 * d.z); };
+  grid_test::for_each_model_on_tiled_inputs(wave, [](GridModel& model, const Target& target) {
     const CellWalk walk(target, model);
     INFO(model.spec() << " on a " << target.image().width() << " x " << target.image().height() << " input");
     REQUIRE(walk.tiled());
-    size_t visited = 0, different = 0;
-    walk.walk(0, walk.unit_count(), [&](uint32_t cell, size_t s) {
-      ++visited;
-      different += cell != model.cell(target.direction(s));
+    const size_t m = model.support_count();
+    std::vector<size_t> visits(target.size(), 0);
+    size_t different = 0;
+    walk.walk(0, walk.unit_count(), [&](uint32_t cell, size_t first, size_t n) {
+      for (size_t s = first; s < first + n; ++s) {
+        ++visits[s];
+        different += cell != model.cell(target.direction(s));
+      }
     });
-    CHECK(visited == target.size());
-    UNSCOPED_INFO(different << " of " << visited << " samples differ");
-    // Measured: 0 on every model but polar-ea, 8-32 samples (1.1e-4) in its scalloped pole cells.
-    CHECK(different * 2000 <= visited);
+    CHECK(std::count(visits.begin(), visits.end(), size_t{1}) == static_cast<std::ptrdiff_t>(target.size()));
+    UNSCOPED_INFO(different << " of " << target.size() << " samples differ");
+    // Measured: 0 on every model (before the pole cells' borders were checked, 8-32 samples of
+    // the polar grids' pole cells went to the first row).
+    CHECK(different == 0);
+
+    std::vector<double> sum(m, 0.0), weight(m, 0.0);
+    for (size_t s = 0; s < target.size(); ++s) {
+      const uint32_t cell = model.cell(target.direction(s));
+      sum[cell] += target.solid_angle(s) * target.value(s)[0];
+      weight[cell] += target.solid_angle(s);
+    }
+    REQUIRE(model.fit(target, {}, nullptr).ok());
+    size_t wrong = 0;
+    for (size_t i = 0; i < m; ++i) {
+      float expected;
+      if (weight[i] > 0) expected = static_cast<float>(sum[i] / weight[i]);
+      else target.lookup(model.support_direction(i), &expected);
+      // The walk sums a cell's samples in another order: the same up to rounding.
+      wrong += std::abs(model.values()[i] - expected) > 1e-6f * (1 + std::abs(expected));
+    }
+    CHECK(wrong == 0);
   });
 }
 
