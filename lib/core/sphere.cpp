@@ -8,10 +8,15 @@ Spherical to_spherical(const Vec3& d) {
   const double r_xy = std::hypot(d.x, d.y);
   Spherical s;
   s.theta = std::atan2(r_xy, d.z);
-  s.phi = std::atan2(d.y, d.x);
-  if (s.phi < 0) s.phi += kTwoPi;
-  if (s.phi >= kTwoPi) s.phi -= kTwoPi;  // -0 and tiny negatives round up to 2pi
+  s.phi = azimuth(d);
   return s;
+}
+
+double azimuth(const Vec3& d) {
+  double phi = std::atan2(d.y, d.x);
+  if (phi < 0) phi += kTwoPi;
+  if (phi >= kTwoPi) phi -= kTwoPi;  // -0 and tiny negatives round up to 2pi
+  return phi;
 }
 
 Vec3 from_spherical(double theta, double phi) {

@@ -22,6 +22,8 @@ struct Spherical {
 
 // theta = acos(z) loses precision near the poles; atan2 of (sin, cos) does not.
 Spherical to_spherical(const Vec3& d);
+// phi alone (to_spherical(d).phi): one atan2 where theta is not needed.
+double azimuth(const Vec3& d);
 Vec3 from_spherical(double theta, double phi);
 inline Vec3 from_spherical(const Spherical& s) { return from_spherical(s.theta, s.phi); }
 

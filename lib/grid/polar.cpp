@@ -124,12 +124,18 @@ class PolarModel final : public GridModel, private ChartMapping {
 
   // ChartMapping: one chart, x = phi / 2pi, y = the row coordinate v.
   int chart_count() const override { return 1; }
+  // The equal-area rows need only z, not theta (a hypot and an atan2).
   ChartPoint locate(const Vec3& d) const override {
-    const Spherical s = to_spherical(d);
-    double v;
-    if (equal_area_) v = hemi_ ? 1 - d.z : (1 - d.z) / 2;
-    else v = hemi_ ? s.theta / (kPi / 2) : s.theta / kPi;
-    return {0, s.phi / kTwoPi, std::clamp(v, 0.0, 1.0)};
+    double v, phi;
+    if (equal_area_) {
+      v = hemi_ ? 1 - d.z : (1 - d.z) / 2;
+      phi = azimuth(d);
+    } else {
+      const Spherical s = to_spherical(d);
+      v = hemi_ ? s.theta / (kPi / 2) : s.theta / kPi;
+      phi = s.phi;
+    }
+    return {0, phi / kTwoPi, std::clamp(v, 0.0, 1.0)};
   }
   Vec3 position(int, double x, double y) const override {
     const double phi = x * kTwoPi;
