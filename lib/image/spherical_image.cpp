@@ -4,6 +4,7 @@
 #include <cmath>
 
 #include "image/cube_geometry.h"
+#include "image/equirect_geometry.h"
 
 namespace sphc {
 
@@ -52,25 +53,7 @@ double SphericalImage::pixel_solid_angle(size_t index) const {
 
 int SphericalImage::lookup_taps(const Vec3& d, Tap* taps) const {
   if (geometry_ == ImageGeometry::kCube) return cube_bilinear_taps(width_, d, taps);
-  const Spherical s = to_spherical(d);
-  double u = 0.5 - s.phi / kTwoPi;
-  u -= std::floor(u);
-  const double x = u * width_ - 0.5, y = s.theta / kPi * height_ - 0.5;
-  const int i0 = static_cast<int>(std::floor(x)), j0 = static_cast<int>(std::floor(y));
-  const double fx = x - i0, fy = y - j0;
-  // Past a pole the neighbouring row is the same row half a turn away.
-  auto index_of = [&](int i, int j) -> uint32_t {
-    if (j < 0) { j = 0; i += width_ / 2; }
-    if (j >= height_) { j = height_ - 1; i += width_ / 2; }
-    i %= width_;
-    if (i < 0) i += width_;
-    return static_cast<uint32_t>(static_cast<size_t>(j) * width_ + i);
-  };
-  taps[0] = {index_of(i0, j0), (1 - fx) * (1 - fy)};
-  taps[1] = {index_of(i0 + 1, j0), fx * (1 - fy)};
-  taps[2] = {index_of(i0, j0 + 1), (1 - fx) * fy};
-  taps[3] = {index_of(i0 + 1, j0 + 1), fx * fy};
-  return 4;
+  return equirect_bilinear_taps(width_, height_, equirect_pixel_point(width_, height_, to_spherical(d)), taps);
 }
 
 void SphericalImage::apply_taps(const Tap* taps, int count, float* out) const {
