@@ -16,6 +16,8 @@
 //         sample (grid/least_squares.h, which states what that changes).
 #pragma once
 
+#include <algorithm>
+#include <cmath>
 #include <functional>
 #include <memory>
 #include <string>
@@ -29,6 +31,38 @@
 namespace sphc {
 
 enum class GridFit { kArea, kLeastSquares };
+
+// The local form chart-wide (GridModel::chart_grid), for fits that walk the input in blocks
+// larger than a patch (grid/least_squares.h): the local points of one chart (chart(p.patch))
+// are fx = X - p.patch.i, fy = Y - p.patch.j for coordinates (X, Y) that are continuous across
+// the chart, and p.patch is patch_at(chart, X, Y): the unit square (floor X, floor Y), clamped to
+// the chart's patches, or for kTriangles its lower or upper triangle (by fx + fy). The patch
+// borders are thus the lines X = k and Y = k (and X + Y = k for kTriangles). Beyond the chart
+// (a block's bulge) patch_at() gives the clamped patch, whose weights continue there.
+class ChartGrid {
+ public:
+  enum class Shape { kSquares, kTriangles };
+  virtual ~ChartGrid() = default;
+  virtual Shape shape() const = 0;
+  virtual int chart(const LocalPoint::Patch& p) const = 0;
+  virtual LocalPoint::Patch patch_at(int chart, double x, double y) const = 0;
+};
+
+// The chart grid of the local points of a TexelAtlas (patches: bilinear texel squares).
+class AtlasChartGrid final : public ChartGrid {
+ public:
+  // Keeps a reference to `atlas`, which must outlive this.
+  explicit AtlasChartGrid(const TexelAtlas& atlas) : atlas_(atlas) {}
+  Shape shape() const override { return Shape::kSquares; }
+  int chart(const LocalPoint::Patch& p) const override { return p.chart; }
+  LocalPoint::Patch patch_at(int chart, double x, double y) const override {
+    return {chart, std::clamp(static_cast<int>(std::floor(x)), -1, atlas_.width() - 1),
+            std::clamp(static_cast<int>(std::floor(y)), -1, atlas_.height() - 1)};
+  }
+
+ private:
+  const TexelAtlas& atlas_;
+};
 
 class GridModel : public Model {
  public:
@@ -52,6 +86,8 @@ class GridModel : public Model {
   // (the hemisphere pair's blend band); such samples take taps().
   virtual bool local_point(const Vec3& d, LocalPoint* p) const = 0;
   virtual int local_taps(const LocalPoint& p, Tap* out) const = 0;
+  // The local form chart-wide (ChartGrid above), or null where the model has none.
+  virtual const ChartGrid* chart_grid() const { return nullptr; }
   // The support whose cell holds d: the support of d's largest tap (ties: the first of taps()).
   // The default evaluates taps(); overrides must return the same support (the family test
   // checks it) and exist only to be faster.

@@ -154,6 +154,7 @@ class HealpixModel final : public GridModel {
     *p = atlas_.local_point(mapping_.locate(d));
     return true;
   }
+  const ChartGrid* chart_grid() const override { return &grid_; }
   // The atlas's taps, renumbered from face order to RING order.
   int local_taps(const LocalPoint& p, Tap* out) const override {
     const int count = atlas_.local_taps(p, out);
@@ -187,6 +188,7 @@ class HealpixModel final : public GridModel {
   int nside_;
   HealpixMapping mapping_;
   TexelAtlas atlas_;
+  AtlasChartGrid grid_{atlas_};
 };
 
 }  // namespace

@@ -5,6 +5,8 @@
 #include <algorithm>
 #include <cassert>
 #include <cmath>
+#include <cstdint>
+#include <iterator>
 #include <utility>
 
 #include "core/parallel.h"
@@ -130,6 +132,25 @@ BlockPoly<2> bilinear(double v00, double v10, double v01, double v11) {
   return r;
 }
 
+// The column offsets t = 0 .. kTile - 1 of a block row, their squares, and the prefix sums
+// sum[p][k] = sum_{t < k} t^p (p <= 4), for the runs of a row (BlockAccumulator::add_rows).
+struct ColumnPowers {
+  double power[3][InputTiles::kTile] = {};
+  double sum[5][InputTiles::kTile + 1] = {};
+};
+constexpr ColumnPowers column_powers() {
+  ColumnPowers c;
+  for (int t = 0; t < InputTiles::kTile; ++t) {
+    double power = 1;
+    for (int p = 0; p < 5; ++p, power *= t) {
+      if (p < 3) c.power[p][t] = power;
+      c.sum[p][t + 1] = c.sum[p][t] + power;
+    }
+  }
+  return c;
+}
+constexpr ColumnPowers kColumns = column_powers();
+
 // Sums over the samples of one patch from which its normal-equation block follows:
 // geometry[p][q] = sum fx^p fy^q (p, q <= 2), value[(2 p + q) * channels + ch] = sum fx^p fy^q v
 // (p, q <= 1).
@@ -163,10 +184,13 @@ class TileLattice {
     if (b.face == face_ && tj == tj_ && ti == ti_) return;
     const bool next = b.face == face_ && tj == tj_ && ti == ti_ + InputTiles::kTile;
     for (int y = 0; y < kSide; ++y) {
-      Entry* row = entries_ + y * kSide;
-      const Entry kept = row[kSide - 1];
-      for (int x = 0; x < kSide; ++x) row[x].state = kUnknown;
-      if (next) row[0] = kept;
+      State* row = states_ + y * kSide;
+      const State kept = next ? row[kSide - 1] : kUnknown;
+      std::fill(row, row + kSide, kUnknown);
+      if (kept != kUnknown) {
+        row[0] = kept;
+        entries_[y * kSide] = entries_[y * kSide + kSide - 1];
+      }
     }
     face_ = b.face;
     ti_ = ti;
@@ -176,14 +200,15 @@ class TileLattice {
   // The local point at pixel (i, j) of the current tile's face, i - ti in [0, kTile], likewise j;
   // false where the model has none, and then *d is the pixel's direction (for taps()).
   bool at(int i, int j, LocalPoint* p, Vec3* d = nullptr) {
-    Entry& e = entries_[(j - tj_) * kSide + (i - ti_)];
-    if (e.state == kUnknown) {
+    const int k = (j - tj_) * kSide + (i - ti_);
+    Entry& e = entries_[k];
+    if (states_[k] == kUnknown) {
       e.direction = tiles_.direction(face_, i, j);
-      e.state = model_.local_point(e.direction, &e.point) ? kLocal : kNone;
+      states_[k] = model_.local_point(e.direction, &e.point) ? kLocal : kNone;
     }
     *p = e.point;
     if (d) *d = e.direction;
-    return e.state == kLocal;
+    return states_[k] == kLocal;
   }
 
  private:
@@ -191,11 +216,12 @@ class TileLattice {
   struct Entry {
     LocalPoint point;
     Vec3 direction;
-    State state = kUnknown;
   };
   const GridModel& model_;
   const InputTiles& tiles_;
   int face_ = -1, ti_ = -1, tj_ = -1;
+  // Apart from the entries, so that entering a tile clears only these.
+  State states_[kSide * kSide] = {};
   Entry entries_[kSide * kSide];
 };
 
@@ -219,19 +245,44 @@ class BlockAccumulator {
   // is refused: split across its columns when only its right corners are in another patch
   // than its left ones, across its rows likewise, else in four. The local coordinates are
   // interpolated between the block's first pixel and the first pixel past it (the face's last
-  // pixel at its edge), so that neighbouring blocks share corners (TileLattice).
+  // pixel at its edge), so that neighbouring blocks share corners (TileLattice). A block whose
+  // corners lie in several patches of one chart of a model with a chart grid is summed row by
+  // row in that chart's coordinates (add_rows).
   InputTiles::Split add_block(const InputTiles::Block& b) {
     using Split = InputTiles::Split;
     lattice_.enter(b);
     // A block one sample wide has one column of local coordinates (and no corner past it).
     const int e_i = b.i1 - b.i0 > 1 ? std::min(b.i1, tiles_.width() - 1) : b.i0;
     const int e_j = b.j1 - b.j0 > 1 ? std::min(b.j1, tiles_.height() - 1) : b.j0;
+    const double da = e_i - b.i0, db = e_j - b.j0;
     const int ci[4] = {b.i0, e_i, b.i0, e_i}, cj[4] = {b.j0, b.j0, e_j, e_j};
     LocalPoint corner[4];
     bool local = true;
     for (int k = 0; k < 4; ++k) local = lattice_.at(ci[k], cj[k], &corner[k]) && local;
     const auto same = [&](int k, int l) { return corner[k].patch == corner[l].patch; };
-    if (!local || !same(0, 1) || !same(0, 2) || !same(0, 3)) {
+    const bool one_patch = local && same(0, 1) && same(0, 2) && same(0, 3);
+    const ChartGrid* grid = model_.chart_grid();
+    if (!one_patch && local && grid != nullptr) {
+      const int chart = grid->chart(corner[0].patch);
+      bool one_chart = true;
+      for (int k = 1; k < 4; ++k) one_chart = one_chart && grid->chart(corner[k].patch) == chart;
+      if (one_chart) {
+        const auto x = [](const LocalPoint& p) { return p.patch.i + p.fx; };
+        const auto y = [](const LocalPoint& p) { return p.patch.j + p.fy; };
+        const BlockPoly<2> px = bilinear(x(corner[0]), x(corner[1]), x(corner[2]), x(corner[3]));
+        const BlockPoly<2> py = bilinear(y(corner[0]), y(corner[1]), y(corner[2]), y(corner[3]));
+        // Checked also when small: a chart's coordinates can jump (the octahedral fold), and
+        // unlike one patch's corners, a chart's do not rule that out.
+        const Split split = interpolation_split(b, px, py, da, db, [&](const LocalPoint& p, double* cx, double* cy) {
+          *cx = x(p);
+          *cy = y(p);
+          return grid->chart(p.patch) == chart;
+        });
+        if (split != Split::kNone && !b.small()) return split;
+        if (split == Split::kNone && add_rows(b, px, py, da, db, *grid, chart)) return Split::kNone;
+      }
+    }
+    if (!one_patch) {
       if (b.small()) {
         add_samples(b);
         return Split::kNone;
@@ -242,24 +293,13 @@ class BlockAccumulator {
     }
     const BlockPoly<2> fx = bilinear(corner[0].fx, corner[1].fx, corner[2].fx, corner[3].fx);
     const BlockPoly<2> fy = bilinear(corner[0].fy, corner[1].fy, corner[2].fy, corner[3].fy);
-    const double da = e_i - b.i0, db = e_j - b.j0;
     if (!b.small()) {
-      // Bilinear interpolation's error is e = alpha a (1 - a) + beta b (1 - b) to second order
-      // (the a b term is reproduced): the centre gives (alpha + beta) / 4, the midpoint of the
-      // first row alpha / 4, and the largest error in the block is the largest of the two and
-      // their difference.
-      const int mi[2] = {b.centre_i(), b.centre_i()}, mj[2] = {b.centre_j(), b.j0};
-      double ex[2], ey[2];
-      for (int k = 0; k < 2; ++k) {
-        LocalPoint p;
-        if (!lattice_.at(mi[k], mj[k], &p) || !(p.patch == corner[0].patch)) return Split::kBoth;
-        const double a = da > 0 ? (mi[k] - b.i0) / da : 0, bb = db > 0 ? (mj[k] - b.j0) / db : 0;
-        ex[k] = fx.at(a, bb) - p.fx;
-        ey[k] = fy.at(a, bb) - p.fy;
-      }
-      const double error = std::max({std::abs(ex[0]), std::abs(ex[1]), std::abs(ex[0] - ex[1]), std::abs(ey[0]),
-                                      std::abs(ey[1]), std::abs(ey[0] - ey[1])});
-      if (!(error <= kMaxLocalError)) return Split::kBoth;
+      const Split split = interpolation_split(b, fx, fy, da, db, [&](const LocalPoint& p, double* cx, double* cy) {
+        *cx = p.fx;
+        *cy = p.fy;
+        return p.patch == corner[0].patch;
+      });
+      if (split != Split::kNone) return split;
     }
     add_moments(b, fx, fy, da, db, sums_of(corner[0].patch));
     return Split::kNone;
@@ -285,14 +325,144 @@ class BlockAccumulator {
   }
 
  private:
+  // Whether the coordinates px, py interpolated from block b's corners hold across it: kNone
+  // when coords(p, &x, &y) at its centre and at the midpoint of its first row are within
+  // kMaxLocalError of them; else the split that reduces the error (coords() false: the point
+  // is not in the corners' patch or chart, split in four).
+  // Bilinear interpolation's error is e = alpha a (1 - a) + beta b (1 - b) to second order (the
+  // a b term is reproduced): the centre gives (alpha + beta) / 4, the midpoint of the first row
+  // alpha / 4, and the largest error in the block is the largest of the two and their
+  // difference. Where only alpha (beta) is too large, halving the columns (rows) quarters it.
+  template <class Coords>
+  InputTiles::Split interpolation_split(const InputTiles::Block& b, const BlockPoly<2>& px, const BlockPoly<2>& py,
+                                        double da, double db, Coords&& coords) {
+    using Split = InputTiles::Split;
+    const int mi[2] = {b.centre_i(), b.centre_i()}, mj[2] = {b.centre_j(), b.j0};
+    double ex[2], ey[2];
+    for (int k = 0; k < 2; ++k) {
+      LocalPoint p;
+      double x, y;
+      if (!lattice_.at(mi[k], mj[k], &p) || !coords(p, &x, &y)) return Split::kBoth;
+      const double a = da > 0 ? (mi[k] - b.i0) / da : 0, bb = db > 0 ? (mj[k] - b.j0) / db : 0;
+      ex[k] = px.at(a, bb) - x;
+      ey[k] = py.at(a, bb) - y;
+    }
+    const double alpha = std::max(std::abs(ex[1]), std::abs(ey[1]));
+    const double beta = std::max(std::abs(ex[0] - ex[1]), std::abs(ey[0] - ey[1]));
+    const double both = std::max(std::abs(ex[0]), std::abs(ey[0]));
+    if (std::max({alpha, beta, both}) <= kMaxLocalError) return Split::kNone;
+    if (beta <= kMaxLocalError / 2) return Split::kColumns;
+    if (alpha <= kMaxLocalError / 2) return Split::kRows;
+    return Split::kBoth;
+  }
+
+  // The samples of block b, whose corners lie in several patches of chart `chart` of `grid`,
+  // row by row: along a row the chart coordinates (X, Y), taken as px, py, are linear in the
+  // column, so the row is cut into runs of one patch where X, Y (and X + Y for triangles) cross
+  // integers, and each run's sums follow from power sums of its columns. False (nothing added)
+  // where the block spans more than kTile patches in one direction.
+  bool add_rows(const InputTiles::Block& b, const BlockPoly<2>& px, const BlockPoly<2>& py, double da, double db,
+                const ChartGrid& grid, int chart) {
+    const bool triangles = grid.shape() == ChartGrid::Shape::kTriangles;
+    const auto span = [](double v00, double v10, double v01, double v11) {
+      return std::floor(std::max({v00, v10, v01, v11})) - std::floor(std::min({v00, v10, v01, v11}));
+    };
+    const double x[4] = {px.at(0, 0), px.at(1, 0), px.at(0, 1), px.at(1, 1)};
+    const double y[4] = {py.at(0, 0), py.at(1, 0), py.at(0, 1), py.at(1, 1)};
+    if (span(x[0], x[1], x[2], x[3]) > InputTiles::kTile || span(y[0], y[1], y[2], y[3]) > InputTiles::kTile ||
+        (triangles && span(x[0] + y[0], x[1] + y[1], x[2] + y[2], x[3] + y[3]) > InputTiles::kTile)) {
+      return false;
+    }
+    const int n = b.i1 - b.i0;
+    for (int j = b.j0; j < b.j1; ++j) {
+      // X = x0 + x1 t at column b.i0 + t, likewise Y.
+      const double bj = db > 0 ? (j - b.j0) / db : 0;
+      const double x0 = px.c[0][0] + px.c[0][1] * bj, x1 = da > 0 ? (px.c[1][0] + px.c[1][1] * bj) / da : 0;
+      const double y0 = py.c[0][0] + py.c[0][1] * bj, y1 = da > 0 ? (py.c[1][0] + py.c[1][1] * bj) / da : 0;
+      int cuts[3 * (InputTiles::kTile + 1) + 1];
+      int count = 0;
+      add_cuts(x0, x1, n, cuts, &count);
+      add_cuts(y0, y1, n, cuts, &count);
+      if (triangles) add_cuts(x0 + y0, x1 + y1, n, cuts, &count);
+      std::sort(cuts, cuts + count);
+      cuts[count++] = n;
+      const float* v = target_.value(tiles_.index(b.face, b.i0, j));
+      // Runs [begin, end) between cuts; neighbouring runs of one patch (a cut where the patch
+      // is clamped at the chart's edge) are summed as one.
+      int begin = 0;
+      LocalPoint::Patch patch{};
+      for (int k = 0, start = 0; k < count; ++k) {
+        const int end = cuts[k];
+        if (end <= start) continue;
+        const double t = 0.5 * (start + end - 1);
+        const LocalPoint::Patch run = grid.patch_at(chart, x0 + x1 * t, y0 + y1 * t);
+        if (start > 0 && !(run == patch)) {
+          add_run(v, begin, start, x0 - patch.i, x1, y0 - patch.j, y1, sums_of(patch));
+          begin = start;
+        }
+        patch = run;
+        start = end;
+      }
+      add_run(v, begin, n, x0 - patch.i, x1, y0 - patch.j, y1, sums_of(patch));
+    }
+    return true;
+  }
+
+  // The columns t in (0, n) at which g0 + g1 t crosses an integer, the first sample past each.
+  static void add_cuts(double g0, double g1, int n, int* cuts, int* count) {
+    if (g1 == 0 || n < 2) return;
+    const double last = g0 + g1 * (n - 1);
+    for (double m = std::floor(std::min(g0, last)) + 1; m <= std::max(g0, last); ++m) {
+      const int t = static_cast<int>(std::ceil((m - g0) / g1));
+      if (t > 0 && t < n) cuts[(*count)++] = t;
+    }
+  }
+
+  // Adds the samples t in [begin, end) of a row, values v[t * channels], at local coordinates
+  // fx = u0 + u1 t, fy = w0 + w1 t, to the patch's sums.
+  void add_run(const float* v, int begin, int end, double u0, double u1, double w0, double w1, PatchSums& sums) {
+    const int c = channels_;
+    double* r = row_moments_.data();
+    row_moments(v + static_cast<size_t>(begin) * c, end - begin, kColumns.power[1] + begin, kColumns.power[2] + begin, r);
+    double power_sum[5];
+    for (int p = 0; p < 5; ++p) power_sum[p] = kColumns.sum[p][end] - kColumns.sum[p][begin];
+    // fx^p and fy^q as polynomials in t (coefficients of 1, t, t^2).
+    const double f[3][3] = {{1, 0, 0}, {u0, u1, 0}, {u0 * u0, 2 * u0 * u1, u1 * u1}};
+    const double g[3][3] = {{1, 0, 0}, {w0, w1, 0}, {w0 * w0, 2 * w0 * w1, w1 * w1}};
+    for (int p = 0; p < 3; ++p) {
+      for (int q = 0; q < 3; ++q) {
+        double sum = 0;
+        for (int k = 0; k <= p; ++k) {
+          for (int l = 0; l <= q; ++l) sum += f[p][k] * g[q][l] * power_sum[k + l];
+        }
+        sums.geometry[p][q] += sum;
+      }
+    }
+    for (int p = 0; p < 2; ++p) {
+      for (int q = 0; q < 2; ++q) {
+        for (int ch = 0; ch < c; ++ch) {
+          double sum = 0;
+          for (int k = 0; k <= p; ++k) {
+            for (int l = 0; l <= q; ++l) sum += f[p][k] * g[q][l] * r[(k + l) * c + ch];
+          }
+          sums.value[(2 * p + q) * c + ch] += sum;
+        }
+      }
+    }
+  }
+
   // A patch's sums, kept until the chunk ends: a patch's taps at its corners are computed once
-  // (they can cost a face search each), however often the walk comes back to it.
+  // (they can cost a face search each), however often the walk comes back to it. The few
+  // patches met last are looked up first: the rows of a block that straddles patches alternate
+  // between them.
   PatchSums& sums_of(const LocalPoint::Patch& patch) {
-    if (last_ < patches_.size() && patches_[last_].patch == patch) return patches_[last_];
+    for (size_t k : recent_) {
+      if (k < patches_.size() && patches_[k].patch == patch) return patches_[k];
+    }
     const auto [it, added] = patch_index_.try_emplace(patch, patches_.size());
     if (added) patches_.push_back({patch, {}, std::vector<double>(4 * static_cast<size_t>(channels_), 0.0)});
-    last_ = it->second;
-    return patches_[last_];
+    recent_[next_recent_++ % std::size(recent_)] = it->second;
+    return patches_[it->second];
   }
 
   // Adds block b's sums to its patch's, fx and fy as polynomials in (a, b).
@@ -347,13 +517,32 @@ class BlockAccumulator {
     }
   }
 
+  // r[p c + ch] = sum_k a_k^p v_k (p <= 2) over a row of n samples, values v[k * c], a[k] and
+  // a2[k] = a[k]^2 the samples' a.
+  void row_moments(const float* v, int n, const double* a, const double* a2, double* r) const {
+    switch (channels_) {
+      case 1: row_moments<1>(v, n, a, a2, 1, r); break;
+      case 3: row_moments<3>(v, n, a, a2, 3, r); break;
+      case 4: row_moments<4>(v, n, a, a2, 4, r); break;
+      default: row_moments<0>(v, n, a, a2, channels_, r); break;
+    }
+  }
   // Adds one row of n samples, at row coordinate powers bq (1, b, b^2), to the value moments
-  // m[(3 p + q) c + ch] = sum a^p b^q v, a[k] and a2[k] = a[k]^2 the samples' a; r holds the
-  // row's sum_k a_k^p v_k (3 c values). C = c lets the sums live in registers (the inner loop
-  // runs once per sample); C = 0: any c.
+  // m[(3 p + q) c + ch] = sum a^p b^q v, r holding the row's moments (row_moments).
   template <int C>
   static void add_row_moments(const float* v, int n, const double* a, const double* a2, const double* bq, int c,
                               double* r, double* m) {
+    row_moments<C>(v, n, a, a2, c, r);
+    const int cc = C > 0 ? C : c;
+    for (int p = 0; p < 3; ++p) {
+      for (int q = 0; q < 3; ++q) {
+        for (int ch = 0; ch < cc; ++ch) m[(3 * p + q) * cc + ch] += bq[q] * r[p * cc + ch];
+      }
+    }
+  }
+  // C = c lets the sums live in registers (the inner loop runs once per sample); C = 0: any c.
+  template <int C>
+  static void row_moments(const float* v, int n, const double* a, const double* a2, int c, double* r) {
     if constexpr (C == 0) {
       std::fill(r, r + 3 * c, 0.0);
       for (int k = 0; k < n; ++k, v += c) {
@@ -377,12 +566,6 @@ class BlockAccumulator {
         r[ch] = r0[ch];
         r[C + ch] = r1[ch];
         r[2 * C + ch] = r2[ch];
-      }
-    }
-    const int cc = C > 0 ? C : c;
-    for (int p = 0; p < 3; ++p) {
-      for (int q = 0; q < 3; ++q) {
-        for (int ch = 0; ch < cc; ++ch) m[(3 * p + q) * cc + ch] += bq[q] * r[p * cc + ch];
       }
     }
   }
@@ -465,7 +648,8 @@ class BlockAccumulator {
   NormalEquations equations_;
   std::vector<PatchSums> patches_;  // in the order the walk met them
   std::unordered_map<LocalPoint::Patch, size_t, PatchHash> patch_index_;
-  size_t last_ = 0;
+  size_t recent_[4] = {SIZE_MAX, SIZE_MAX, SIZE_MAX, SIZE_MAX};
+  size_t next_recent_ = 0;
   std::vector<double> row_moments_, block_moments_;
   TileLattice lattice_;
 };

@@ -82,6 +82,7 @@ class OctaModel final : public GridModel {
     *p = atlas_.local_point(mapping_.locate(d));
     return true;
   }
+  const ChartGrid* chart_grid() const override { return &grid_; }
   int local_taps(const LocalPoint& p, Tap* out) const override { return atlas_.local_taps(p, out); }
   uint32_t cell(const Vec3& d) const override { return atlas_cell(atlas_, mapping_.locate(d), d); }
   Vec3 support_direction(size_t index) const override { return atlas_.texel_direction(index); }
@@ -99,6 +100,7 @@ class OctaModel final : public GridModel {
   int size_;
   OctaMapping mapping_;
   TexelAtlas atlas_;
+  AtlasChartGrid grid_{atlas_};
 };
 
 }  // namespace

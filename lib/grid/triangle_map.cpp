@@ -94,10 +94,30 @@ const Polyhedron& icosahedron() {
   return p;
 }
 
+// The chart grid of the face-grid points (X, Y) = (alpha, beta) n of each face t (chart t):
+// patch (2 t + upper, x, y) is the lower (fx + fy <= 1) or upper triangle of cell (x, y), cells
+// x, y >= 0 with x + y <= n - 1, the last cell of each row (x + y = n - 1) lower only.
+class FaceGrid final : public ChartGrid {
+ public:
+  explicit FaceGrid(int n) : n_(n) {}
+  Shape shape() const override { return Shape::kTriangles; }
+  int chart(const LocalPoint::Patch& p) const override { return p.chart / 2; }
+  LocalPoint::Patch patch_at(int t, double X, double Y) const override {
+    int x = std::clamp(static_cast<int>(std::floor(X)), 0, n_ - 1);
+    const int y = std::clamp(static_cast<int>(std::floor(Y)), 0, n_ - 1);
+    if (x + y > n_ - 1) x = n_ - 1 - y;  // beyond the far edge x + y = n: the row's last cell
+    const bool upper = (X - x) + (Y - y) > 1 && x + y <= n_ - 2;
+    return {2 * t + (upper ? 1 : 0), x, y};
+  }
+
+ private:
+  int n_;
+};
+
 class TriangleMapModel final : public GridModel {
  public:
   TriangleMapModel(ModelContext context, GridFit fit, int n, bool icosa)
-      : GridModel(context, fit), n_(n), icosa_(icosa), solid_(icosa ? icosahedron() : tetrahedron()) {
+      : GridModel(context, fit), n_(n), icosa_(icosa), solid_(icosa ? icosahedron() : tetrahedron()), grid_(n) {
     const int faces = static_cast<int>(solid_.faces.size());
     // Listing 5's lookup tables.
     for (int t = 0; t < faces; ++t) {
@@ -174,24 +194,20 @@ class TriangleMapModel final : public GridModel {
     return {t, {x, x + 1, x}, {y, y, y + 1}, {1 - s - u, s, u}};
   }
 
-  // Patches (2 t + upper, x, y): the lower or upper small triangle of cell (x, y) of face t,
-  // with (fx, fy) = (X - x, Y - y) for the face-grid point (X, Y) = (alpha, beta) n; the
-  // barycentric weights are affine in them.
+  // Patches (2 t + upper, x, y): the lower or upper small triangle of cell (x, y) of face t
+  // (FaceGrid), with (fx, fy) = (X - x, Y - y) for the face-grid point (X, Y) = (alpha, beta) n;
+  // the barycentric weights are affine in them.
   bool local_point(const Vec3& d, LocalPoint* out) const override {
     double alpha, beta;
     const int t = face_of(d, &alpha, &beta);
     const double X = alpha * n_, Y = beta * n_;
-    int x = std::min(static_cast<int>(X), n_ - 1), y = std::min(static_cast<int>(Y), n_ - 1);
-    double s = X - x, u = Y - y;
-    if (x + y > n_ - 1) {  // on the far edge x + y = n exactly: step back into the last cell
-      x = n_ - 1 - y;
-      s = X - x;
-    }
-    const bool upper = s + u > 1 && x + y <= n_ - 2;
-    if (!upper) u = std::min(u, 1 - s);
-    *out = {{2 * t + (upper ? 1 : 0), x, y}, s, u};
+    const LocalPoint::Patch patch = grid_.patch_at(t, X, Y);
+    const double s = X - patch.i, u = Y - patch.j;
+    // A point past the far edge x + y = n (by rounding) is put back on it.
+    *out = {patch, s, patch.chart % 2 ? u : std::min(u, 1 - s)};
     return true;
   }
+  const ChartGrid* chart_grid() const override { return &grid_; }
   int local_taps(const LocalPoint& p, Tap* out) const override {
     const Corners c = corners(p);
     for (int k = 0; k < 3; ++k) out[k] = Tap{address(c.t, c.x[k], c.y[k]), c.w[k]};
@@ -277,6 +293,7 @@ class TriangleMapModel final : public GridModel {
   std::vector<uint32_t> vertex_offsets_, edge_offsets_;
   std::vector<bool> edge_dir_;
   size_t interior_offset_ = 0;
+  FaceGrid grid_;
 };
 
 ModelFamily triangle_family(bool icosa) {

@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <random>
 #include <vector>
 
 #include "grid/grid_test_util.h"
@@ -57,6 +58,45 @@ TEST_CASE("every grid model: least squares from block sums agrees with taps at e
     CHECK(largest <= 1e-3 * (*hi - *lo));
     CHECK(std::abs(rmse_blocks - rmse_exact) <= 2e-5 * rmse_exact);
   });
+}
+
+// The chart grid (ChartGrid, grid/grid_model.h) lets the block sums cut the rows of a block
+// that straddles patches where its chart coordinates cross patch borders: each local point's
+// patch must be patch_at() of its chart coordinates, and those must not jump between nearby
+// directions of one chart (the octahedral fold at the chart's border, where they do, is left
+// to the interpolation check and caught by the test above).
+TEST_CASE("grid models with a chart grid: each local point's patch follows from its chart coordinates", "[grid]") {
+  std::mt19937_64 rng(11);
+  size_t models = 0;
+  for (const auto& v : grid_test::all_grid_variants()) {
+    for (size_t budget : {300u, 4096u}) {
+      auto model = grid_test::make_grid(v, budget);
+      if (!model || model->chart_grid() == nullptr) continue;
+      ++models;
+      const ChartGrid& grid = *model->chart_grid();
+      INFO(model->spec() << " on the " << to_string(v.domain));
+      size_t wrong_patch = 0, same_chart = 0, jumps = 0;
+      for (int k = 0; k < 20000; ++k) {
+        Vec3 d = grid_test::random_direction(rng);
+        if (v.domain == Domain::kHemisphere) d.z = std::abs(d.z);
+        LocalPoint p, q;
+        REQUIRE(model->local_point(d, &p));
+        const int chart = grid.chart(p.patch);
+        const double x = p.patch.i + p.fx, y = p.patch.j + p.fy;
+        if (!(grid.patch_at(chart, x, y) == p.patch)) ++wrong_patch;
+        // 1e-7 rad moves the chart coordinates by well under 1e-4 texel.
+        const Vec3 e = normalize(d + grid_test::random_direction(rng) * 1e-7);
+        REQUIRE(model->local_point(e, &q));
+        if (grid.chart(q.patch) != chart) continue;
+        ++same_chart;
+        if (std::hypot(q.patch.i + q.fx - x, q.patch.j + q.fy - y) > 1e-4) ++jumps;
+      }
+      CHECK(wrong_patch == 0);
+      CHECK(same_chart > 19000);
+      CHECK(jumps == 0);
+    }
+  }
+  CHECK(models == 10);  // octa (sphere, hemisphere), tetra, icosa, HEALPix at two budgets
 }
 
 }  // namespace sphc
