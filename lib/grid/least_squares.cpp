@@ -7,6 +7,7 @@
 #include <cmath>
 #include <cstdint>
 #include <iterator>
+#include <optional>
 #include <utility>
 
 #include "core/parallel.h"
@@ -120,6 +121,12 @@ BlockPoly<N + M - 1> operator*(const BlockPoly<N>& x, const BlockPoly<M>& y) {
     }
   }
   return r;
+}
+
+// p + d.
+BlockPoly<2> offset(BlockPoly<2> p, double d) {
+  p.c[0][0] += d;
+  return p;
 }
 
 // The bilinear interpolation of corner values v00 (a = b = 0), v10, v01, v11.
@@ -261,26 +268,8 @@ class BlockAccumulator {
     for (int k = 0; k < 4; ++k) local = lattice_.at(ci[k], cj[k], &corner[k]) && local;
     const auto same = [&](int k, int l) { return corner[k].patch == corner[l].patch; };
     const bool one_patch = local && same(0, 1) && same(0, 2) && same(0, 3);
-    const ChartGrid* grid = model_.chart_grid();
-    if (!one_patch && local && grid != nullptr) {
-      const int chart = grid->chart(corner[0].patch);
-      bool one_chart = true;
-      for (int k = 1; k < 4; ++k) one_chart = one_chart && grid->chart(corner[k].patch) == chart;
-      if (one_chart) {
-        const auto x = [](const LocalPoint& p) { return p.patch.i + p.fx; };
-        const auto y = [](const LocalPoint& p) { return p.patch.j + p.fy; };
-        const BlockPoly<2> px = bilinear(x(corner[0]), x(corner[1]), x(corner[2]), x(corner[3]));
-        const BlockPoly<2> py = bilinear(y(corner[0]), y(corner[1]), y(corner[2]), y(corner[3]));
-        // Checked also when small: a chart's coordinates can jump (the octahedral fold), and
-        // unlike one patch's corners, a chart's do not rule that out.
-        const Split split = interpolation_split(b, px, py, da, db, [&](const LocalPoint& p, double* cx, double* cy) {
-          *cx = x(p);
-          *cy = y(p);
-          return grid->chart(p.patch) == chart;
-        });
-        if (split != Split::kNone && !b.small()) return split;
-        if (split == Split::kNone && add_rows(b, px, py, da, db, *grid, chart)) return Split::kNone;
-      }
+    if (!one_patch && local && model_.chart_grid() != nullptr) {
+      if (const auto split = add_in_chart(b, corner, da, db, *model_.chart_grid())) return *split;
     }
     if (!one_patch) {
       if (b.small()) {
@@ -293,15 +282,44 @@ class BlockAccumulator {
     }
     const BlockPoly<2> fx = bilinear(corner[0].fx, corner[1].fx, corner[2].fx, corner[3].fx);
     const BlockPoly<2> fy = bilinear(corner[0].fy, corner[1].fy, corner[2].fy, corner[3].fy);
+    double mean[2] = {0, 0};
     if (!b.small()) {
-      const Split split = interpolation_split(b, fx, fy, da, db, [&](const LocalPoint& p, double* cx, double* cy) {
+      const Split split = check_interpolation(b, fx, fy, da, db, mean, [&](const LocalPoint& p, double* cx, double* cy) {
         *cx = p.fx;
         *cy = p.fy;
         return p.patch == corner[0].patch;
       });
       if (split != Split::kNone) return split;
     }
-    add_moments(b, fx, fy, da, db, sums_of(corner[0].patch));
+    add_moments(b, offset(fx, -mean[0]), offset(fy, -mean[1]), da, db, sums_of(corner[0].patch));
+    return Split::kNone;
+  }
+
+  // Block b, whose corners lie in several patches, in the chart coordinates of `grid` (add_rows)
+  // when its corners lie in one chart and the interpolation holds: kNone when added, the split
+  // that should make the interpolation hold for a block larger than 2 x 2, else nothing (the
+  // block is for add_block's other ways).
+  std::optional<InputTiles::Split> add_in_chart(const InputTiles::Block& b, const LocalPoint* corner, double da,
+                                                double db, const ChartGrid& grid) {
+    using Split = InputTiles::Split;
+    const int chart = grid.chart(corner[0].patch);
+    for (int k = 1; k < 4; ++k) {
+      if (grid.chart(corner[k].patch) != chart) return std::nullopt;
+    }
+    const auto x = [](const LocalPoint& p) { return p.patch.i + p.fx; };
+    const auto y = [](const LocalPoint& p) { return p.patch.j + p.fy; };
+    const BlockPoly<2> px = bilinear(x(corner[0]), x(corner[1]), x(corner[2]), x(corner[3]));
+    const BlockPoly<2> py = bilinear(y(corner[0]), y(corner[1]), y(corner[2]), y(corner[3]));
+    double mean[2];
+    // Checked also when small: a chart's coordinates can jump (the octahedral fold), and unlike
+    // one patch's corners, a chart's do not rule that out.
+    const Split split = check_interpolation(b, px, py, da, db, mean, [&](const LocalPoint& p, double* cx, double* cy) {
+      *cx = x(p);
+      *cy = y(p);
+      return grid.chart(p.patch) == chart;
+    });
+    if (split != Split::kNone) return b.small() ? std::nullopt : std::optional(split);
+    if (!add_rows(b, offset(px, -mean[0]), offset(py, -mean[1]), da, db, grid, chart)) return std::nullopt;
     return Split::kNone;
   }
 
@@ -327,15 +345,19 @@ class BlockAccumulator {
  private:
   // Whether the coordinates px, py interpolated from block b's corners hold across it: kNone
   // when coords(p, &x, &y) at its centre and at the midpoint of its first row are within
-  // kMaxLocalError of them; else the split that reduces the error (coords() false: the point
-  // is not in the corners' patch or chart, split in four).
+  // kMaxLocalError of them, and then mean[0], mean[1] are the means of their errors over the
+  // block; else the split that should bring the error within it (coords() false: the point is
+  // not in the corners' patch or chart, split in four).
   // Bilinear interpolation's error is e = alpha a (1 - a) + beta b (1 - b) to second order (the
-  // a b term is reproduced): the centre gives (alpha + beta) / 4, the midpoint of the first row
-  // alpha / 4, and the largest error in the block is the largest of the two and their
-  // difference. Where only alpha (beta) is too large, halving the columns (rows) quarters it.
+  // a b term is reproduced): the midpoint of the first row gives A = alpha / 4, the centre
+  // A + B with B = beta / 4, and the largest error in the block is max(|A|, |B|, |A + B|).
+  // Halving the columns quarters A, halving the rows quarters B: a split in two where that
+  // suffices for both coordinates, else in four. Taking out the mean error (about
+  // (2/3)(A + B)) leaves the interpolated coordinates unbiased, and their largest error no
+  // larger, to that order.
   template <class Coords>
-  InputTiles::Split interpolation_split(const InputTiles::Block& b, const BlockPoly<2>& px, const BlockPoly<2>& py,
-                                        double da, double db, Coords&& coords) {
+  InputTiles::Split check_interpolation(const InputTiles::Block& b, const BlockPoly<2>& px, const BlockPoly<2>& py,
+                                        double da, double db, double* mean, Coords&& coords) {
     using Split = InputTiles::Split;
     const int mi[2] = {b.centre_i(), b.centre_i()}, mj[2] = {b.centre_j(), b.j0};
     double ex[2], ey[2];
@@ -347,13 +369,26 @@ class BlockAccumulator {
       ex[k] = px.at(a, bb) - x;
       ey[k] = py.at(a, bb) - y;
     }
-    const double alpha = std::max(std::abs(ex[1]), std::abs(ey[1]));
-    const double beta = std::max(std::abs(ex[0] - ex[1]), std::abs(ey[0] - ey[1]));
-    const double both = std::max(std::abs(ex[0]), std::abs(ey[0]));
-    if (std::max({alpha, beta, both}) <= kMaxLocalError) return Split::kNone;
-    if (beta <= kMaxLocalError / 2) return Split::kColumns;
-    if (alpha <= kMaxLocalError / 2) return Split::kRows;
-    return Split::kBoth;
+    const auto largest = [](double a_x, double b_x, double a_y, double b_y) {
+      return std::max({std::abs(a_x), std::abs(b_x), std::abs(a_x + b_x), std::abs(a_y), std::abs(b_y),
+                       std::abs(a_y + b_y)});
+    };
+    const double ax = ex[1], bx = ex[0] - ex[1], ay = ey[1], by = ey[0] - ey[1];
+    if (largest(ax, bx, ay, by) > kMaxLocalError) {
+      const double columns = largest(ax / 4, bx, ay / 4, by), rows = largest(ax, bx / 4, ay, by / 4);
+      if (std::min(columns, rows) > kMaxLocalError) return Split::kBoth;
+      return columns <= rows ? Split::kColumns : Split::kRows;
+    }
+    // The mean of t (1 - t) over the samples t = k / d (k < n), over its value at the probe t_m.
+    const auto mean_over_probe = [](int n, double d, double t_m) {
+      const double at_probe = t_m * (1 - t_m);
+      return at_probe > 0 ? (kColumns.sum[1][n] / d - kColumns.sum[2][n] / (d * d)) / n / at_probe : 0.0;
+    };
+    const double ma = mean_over_probe(b.i1 - b.i0, da, da > 0 ? (mi[0] - b.i0) / da : 0);
+    const double mb = mean_over_probe(b.j1 - b.j0, db, db > 0 ? (mj[0] - b.j0) / db : 0);
+    mean[0] = ax * ma + bx * mb;
+    mean[1] = ay * ma + by * mb;
+    return Split::kNone;
   }
 
   // The samples of block b, whose corners lie in several patches of chart `chart` of `grid`,
@@ -528,9 +563,11 @@ class BlockAccumulator {
     }
   }
   // Adds one row of n samples, at row coordinate powers bq (1, b, b^2), to the value moments
-  // m[(3 p + q) c + ch] = sum a^p b^q v, r holding the row's moments (row_moments).
+  // m[(3 p + q) c + ch] = sum a^p b^q v, r holding the row's moments (row_moments). Out of line:
+  // inlined, the code of its loop (once per sample) varied with the code around it, by up to a
+  // sixth of the cube's whole fit between builds of the same algorithm.
   template <int C>
-  static void add_row_moments(const float* v, int n, const double* a, const double* a2, const double* bq, int c,
+  [[gnu::noinline]] static void add_row_moments(const float* v, int n, const double* a, const double* a2, const double* bq, int c,
                               double* r, double* m) {
     row_moments<C>(v, n, a, a2, c, r);
     const int cc = C > 0 ? C : c;

@@ -14,15 +14,27 @@
 // summed in closed form: fx and fy are taken as that interpolation, which makes each product
 // w_k w_l and w_k v a polynomial in the pixel position, and its sum over the block follows from
 // power sums of the pixel coordinates and nine value moments per channel. The walk then reads
-// only the values of such a block; its per-sample work is smaller than a plain pass's. A block
-// whose corners change patch only across its columns (rows) is split in two, else in four.
+// only the values of such a block; its per-sample work is smaller than a plain pass's. The two
+// measured points also give the interpolation's second-order error, whose mean over the block is
+// taken out of the interpolated coordinates.
+//
+// Where a model gives its local form chart-wide (ChartGrid, grid/grid_model.h), a block whose
+// corners lie in several patches of one chart passes the same checks on the chart coordinates
+// and is summed row by row: along a row the interpolated coordinates are linear in the column,
+// so the row splits into runs of one patch where they cross a patch border, each run summed
+// from power sums of its columns. Otherwise a block whose corners change patch only across its
+// columns (rows) is split in two, else in four; one whose interpolation error is too large is
+// split in two where that suffices, else in four; samples of refused 2 x 2 blocks take their
+// own local points.
 //
 // What this changes: each sample's taps are evaluated at interpolated local coordinates, which
 // are off by at most about kMaxLocalError (the error of bilinear interpolation is largest at a
-// block's centre and edge midpoints, and both are measured), and samples of a block that leave
-// its patch by the second-order bulge of the block edges take the patch's weights continued
-// beyond it. tests/grid compares the solved values with kPerSample on every grid model;
-// docs/grids.md gives the measured differences on real maps.
+// block's centre and edge midpoints, and both are measured), and samples that this error or
+// the second-order bulge of the block edges puts in a neighbouring patch take the weights of
+// the patch they are summed into, continued beyond it (the interpolations are continuous, so
+// the two agree on the border). tests/grid compares the solved values
+// with kPerSample on every grid model; docs/grids.md gives the measured differences on real
+// maps.
 #pragma once
 
 #include <vector>

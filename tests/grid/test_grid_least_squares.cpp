@@ -52,9 +52,11 @@ TEST_CASE("every grid model: least squares from block sums agrees with taps at e
     const double rmse_blocks = rmse(model, target);
     UNSCOPED_INFO("largest value difference " << largest / (*hi - *lo) << " of the range; rmse " << rmse_exact
                                               << ", relative change " << (rmse_blocks - rmse_exact) / rmse_exact);
-    // Measured: at most 3.7e-4 of the range, and the RMSE unchanged to the printed 6 digits
-    // (at aeb0c15, before the blocks shared corners: 3.0e-4 and +2.3e-6; kMaxLocalError 1e-1
-    // instead of 1e-3 gave up to 3.9e-3 of the range).
+    // Measured: at most 2.1e-4 of the range (hemi plain/concentric; octa, tetra, icosa, HEALPix
+    // at most 5.3e-5) and RMSE changes of at most 3.0e-7 relative, since the mean interpolation
+    // error is taken out of each block (before: 3.7e-4 and 3.2e-6; at aeb0c15, before the
+    // blocks shared corners: 3.0e-4 and +2.3e-6; kMaxLocalError 1e-1 instead of 1e-3 gave up
+    // to 3.9e-3 of the range).
     CHECK(largest <= 1e-3 * (*hi - *lo));
     CHECK(std::abs(rmse_blocks - rmse_exact) <= 2e-5 * rmse_exact);
   });
