@@ -38,7 +38,9 @@ enum class GridFit { kArea, kLeastSquares };
 // the chart, and p.patch is patch_at(chart, X, Y): the unit square (floor X, floor Y), clamped to
 // the chart's patches, or for kTriangles its lower or upper triangle (by fx + fy). The patch
 // borders are thus the lines X = k and Y = k (and X + Y = k for kTriangles). Beyond the chart
-// (a block's bulge) patch_at() gives the clamped patch, whose weights continue there.
+// (a block's bulge) patch_at() gives the clamped patch, whose weights continue there. Where a
+// chart's border is folded onto itself (the octahedral map), directions on either side of the
+// fold lie far apart in (X, Y): users must not interpolate across it unchecked.
 class ChartGrid {
  public:
   enum class Shape { kSquares, kTriangles };

@@ -208,18 +208,20 @@ class TileLattice {
   // false where the model has none, and then *d is the pixel's direction (for taps()).
   bool at(int i, int j, LocalPoint* p, Vec3* d = nullptr) {
     const int k = (j - tj_) * kSide + (i - ti_);
-    Entry& e = entries_[k];
-    if (states_[k] == kUnknown) {
-      e.direction = tiles_.direction(face_, i, j);
-      states_[k] = model_.local_point(e.direction, &e.point) ? kLocal : kNone;
-    }
-    *p = e.point;
-    if (d) *d = e.direction;
+    if (states_[k] == kUnknown) compute(k, i, j);
+    *p = entries_[k].point;
+    if (d) *d = entries_[k].direction;
     return states_[k] == kLocal;
   }
 
  private:
   enum State : uint8_t { kUnknown, kLocal, kNone };
+  // Apart from at(), which is mostly a lookup of what is known.
+  void compute(int k, int i, int j) {
+    Entry& e = entries_[k];
+    e.direction = tiles_.direction(face_, i, j);
+    states_[k] = model_.local_point(e.direction, &e.point) ? kLocal : kNone;
+  }
   struct Entry {
     LocalPoint point;
     Vec3 direction;
