@@ -25,4 +25,15 @@ struct LocalPoint {
   double fx = 0, fy = 0;
 };
 
+// A point of an interpolation that blends two local forms (e.g. two charts across a band
+// where both contribute): the taps of `first` weighted `blend`, then those of `second` weighted
+// 1 - blend. `piece` names, with the two patches, a region in which the blend and both points'
+// local coordinates are smooth functions of the direction (the interpolation names it, e.g. the
+// side of a seam at which one chart is clamped).
+struct BlendedLocalPoint {
+  LocalPoint first, second;
+  double blend = 1;
+  int piece = 0;
+};
+
 }  // namespace sphc

@@ -49,9 +49,24 @@ class GridModel : public Model {
   // one patch local_taps() has fixed indices and weights bilinear in (fx, fy), by one formula
   // that also holds beyond the patch, so the weights anywhere in a patch follow from those at
   // its four unit corners (fx, fy in {0, 1}). False where the model has no local form at d
-  // (the hemisphere pair's blend band); such samples take taps().
+  // (the hemisphere pair's blend band); such samples take blended_local_point() or taps().
   virtual bool local_point(const Vec3& d, LocalPoint* p) const = 0;
   virtual int local_taps(const LocalPoint& p, Tap* out) const = 0;
+  // Where local_point() is false, the interpolation may still be a blend of two local forms
+  // (core/tap.h; the hemisphere pair's band, where both charts contribute): where
+  // blended_local_point(d, &p) holds, taps(d) are blended_taps(p). Within one piece (p.piece and
+  // both patches the same) p.blend and both points' (fx, fy) are smooth functions of d, so that
+  // the block sums may interpolate them over a block whose corners lie in one piece, as they do
+  // the local coordinates of one patch (grid/blended_blocks.h). The default: no blend anywhere.
+  virtual bool blended_local_point(const Vec3& /*d*/, BlendedLocalPoint* /*p*/) const { return false; }
+  // local_taps(p.first) weighted p.blend, then local_taps(p.second) weighted 1 - p.blend.
+  int blended_taps(const BlendedLocalPoint& p, Tap* out) const {
+    const int first = local_taps(p.first, out);
+    for (int k = 0; k < first; ++k) out[k].weight *= p.blend;
+    const int second = local_taps(p.second, out + first);
+    for (int k = first; k < first + second; ++k) out[k].weight *= 1 - p.blend;
+    return first + second;
+  }
   // The support whose cell holds d: the support of d's largest tap (ties: the first of taps()).
   // The default evaluates taps(); overrides must return the same support (the family test
   // checks it) and exist only to be faster.

@@ -119,6 +119,7 @@ class HemiModel final : public GridModel {
         size_(size),
         projection_(projection),
         square_(square),
+        band_(1.0 / size),
         mapping_(projection, square, context.domain == Domain::kSphere),
         atlas_(mapping_, size, size, ChartBorder::kClamp) {}
 
@@ -131,29 +132,31 @@ class HemiModel final : public GridModel {
 
   int taps(const Vec3& d, Tap* out) const override {
     if (mapping_.chart_count() == 1) return atlas_.taps(d, out);
-    const double band = 1.0 / size_;
-    const double w_upper = std::clamp(0.5 + d.z / (2 * band), 0.0, 1.0);
-    int count = 0;
-    if (w_upper > 0) {
-      count = atlas_.taps_at(mapping_.locate(Vec3(d.x, d.y, std::max(d.z, 0.0))), out);
-      for (int k = 0; k < count; ++k) out[k].weight *= w_upper;
-    }
-    if (w_upper < 1) {
-      // The lower chart (the mirror image of the upper one) at the direction clamped to z <= 0.
-      ChartPoint p = mapping_.locate(Vec3(d.x, d.y, std::min(d.z, 0.0)));
-      p.chart = 1;
-      const int lower = atlas_.taps_at(p, out + count);
-      for (int k = count; k < count + lower; ++k) out[k].weight *= 1 - w_upper;
-      count += lower;
-    }
-    return count;
+    LocalPoint p;
+    if (local_point(d, &p)) return local_taps(p, out);
+    BlendedLocalPoint blended;
+    blended_local_point(d, &blended);
+    return blended_taps(blended, out);
   }
   // Outside the sphere's blend band the taps are one chart's: its local form; none in the band.
   bool local_point(const Vec3& d, LocalPoint* p) const override {
-    if (mapping_.chart_count() == 2 && std::abs(d.z) < 1.0 / size_) return false;
+    if (in_band(d)) return false;
     ChartPoint c = mapping_.locate(d);
     if (mapping_.chart_count() == 2) c.chart = d.z > 0 ? 0 : 1;
     *p = atlas_.local_point(c);
+    return true;
+  }
+  // In the band: the upper chart at the direction clamped to z >= 0, weighted linearly in z, and
+  // the lower chart (the mirror image of the upper one) at the direction clamped to z <= 0. The
+  // side of the equator is the piece: beyond it one chart's point stays on its horizon.
+  bool blended_local_point(const Vec3& d, BlendedLocalPoint* p) const override {
+    if (!in_band(d)) return false;
+    p->blend = 0.5 + d.z / (2 * band_);  // in (0, 1) in the band
+    p->first = atlas_.local_point(mapping_.locate(Vec3(d.x, d.y, std::max(d.z, 0.0))));
+    ChartPoint lower = mapping_.locate(Vec3(d.x, d.y, std::min(d.z, 0.0)));
+    lower.chart = 1;
+    p->second = atlas_.local_point(lower);
+    p->piece = d.z > 0 ? 0 : 1;
     return true;
   }
   int local_taps(const LocalPoint& p, Tap* out) const override { return atlas_.local_taps(p, out); }
@@ -182,9 +185,13 @@ class HemiModel final : public GridModel {
   }
 
  private:
+  // The sphere's blend band |z| < 1/n, where both charts contribute.
+  bool in_band(const Vec3& d) const { return mapping_.chart_count() == 2 && std::abs(d.z) < band_; }
+
   int size_;
   Projection projection_;
   SquareMap square_;
+  double band_;  // 1/n
   HemiMapping mapping_;
   TexelAtlas atlas_;
 };

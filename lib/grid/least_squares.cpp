@@ -8,6 +8,8 @@
 #include <utility>
 
 #include "core/parallel.h"
+#include "grid/blended_blocks.h"
+#include "grid/block_poly.h"
 #include "grid/input_tiles.h"
 
 namespace sphc {
@@ -83,52 +85,6 @@ class NormalEquations {
   double run_products_[kMaxTaps * kMaxTaps] = {};
   std::vector<double> run_rhs_;
 };
-
-// A polynomial in a block's pixel coordinates (a, b) in [0, 1]^2: c[p][q] multiplies a^p b^q.
-template <int N>
-struct BlockPoly {
-  double c[N][N] = {};
-
-  double at(double a, double b) const {
-    double sum = 0, ap = 1;
-    for (int p = 0; p < N; ++p, ap *= a) {
-      double bq = 1;
-      for (int q = 0; q < N; ++q, bq *= b) sum += c[p][q] * ap * bq;
-    }
-    return sum;
-  }
-  // The sum over the block's samples, from the power sums sa[p] = sum_i a_i^p, sb likewise.
-  double block_sum(const double* sa, const double* sb) const {
-    double sum = 0;
-    for (int p = 0; p < N; ++p) {
-      for (int q = 0; q < N; ++q) sum += c[p][q] * sa[p] * sb[q];
-    }
-    return sum;
-  }
-};
-
-template <int N, int M>
-BlockPoly<N + M - 1> operator*(const BlockPoly<N>& x, const BlockPoly<M>& y) {
-  BlockPoly<N + M - 1> r;
-  for (int p = 0; p < N; ++p) {
-    for (int q = 0; q < N; ++q) {
-      for (int s = 0; s < M; ++s) {
-        for (int t = 0; t < M; ++t) r.c[p + s][q + t] += x.c[p][q] * y.c[s][t];
-      }
-    }
-  }
-  return r;
-}
-
-// The bilinear interpolation of corner values v00 (a = b = 0), v10, v01, v11.
-BlockPoly<2> bilinear(double v00, double v10, double v01, double v11) {
-  BlockPoly<2> r;
-  r.c[0][0] = v00;
-  r.c[1][0] = v10 - v00;
-  r.c[0][1] = v01 - v00;
-  r.c[1][1] = v11 - v10 - v01 + v00;
-  return r;
-}
 
 // Sums over the samples of one patch from which its normal-equation block follows:
 // geometry[p][q] = sum fx^p fy^q (p, q <= 2), value[(2 p + q) * channels + ch] = sum fx^p fy^q v
@@ -206,7 +162,7 @@ class BlockAccumulator {
   BlockAccumulator(const Target& target, const GridModel& model, const InputTiles& tiles)
       : target_(target), model_(model), tiles_(tiles), channels_(model.channels()),
         equations_(model.support_count(), model.channels()), row_moments_(3 * static_cast<size_t>(channels_)),
-        block_moments_(9 * static_cast<size_t>(channels_)), lattice_(model, tiles) {}
+        block_moments_(9 * static_cast<size_t>(channels_)), lattice_(model, tiles), blended_(target, model, tiles) {}
 
   void add_sample(size_t s) {
     Tap t[kMaxTaps];
@@ -230,13 +186,18 @@ class BlockAccumulator {
     LocalPoint corner[4];
     bool local = true;
     for (int k = 0; k < 4; ++k) local = lattice_.at(ci[k], cj[k], &corner[k]) && local;
+    if (!local) {
+      // The model's blend (grid/blended_blocks.h) sums the block in closed form or says how to
+      // split it; a refused block of at most 2 x 2 is added sample by sample below.
+      const Split split = blended_.add_block(b);
+      if (split == Split::kNone || !b.small()) return split;
+    }
     const auto same = [&](int k, int l) { return corner[k].patch == corner[l].patch; };
     if (!local || !same(0, 1) || !same(0, 2) || !same(0, 3)) {
       if (b.small()) {
         add_samples(b);
         return Split::kNone;
       }
-      if (!local) return Split::kBoth;
       const bool across_i = same(0, 2) && same(1, 3), across_j = same(0, 1) && same(2, 3);
       return across_i ? Split::kColumns : across_j ? Split::kRows : Split::kBoth;
     }
@@ -280,6 +241,9 @@ class BlockAccumulator {
 
   NormalEquations finish() {
     for (const PatchSums& sums : patches_) add_patch(sums);
+    blended_.finish([&](const uint32_t* index, int n, const double* products, const double* rhs) {
+      equations_.add_block(index, n, products, rhs);
+    });
     equations_.finish();
     return std::move(equations_);
   }
@@ -468,6 +432,7 @@ class BlockAccumulator {
   size_t last_ = 0;
   std::vector<double> row_moments_, block_moments_;
   TileLattice lattice_;
+  BlendedBlocks blended_;
 };
 
 NormalEquations accumulate(const Target& target, const GridModel& model, TapEvaluation evaluation, int threads) {
