@@ -14,7 +14,9 @@
 // equator for all six combinations (square=none has no shared border to wrap across).
 // Storage: n^2 texels of the upper chart, then (sphere) n^2 of the lower one.
 #include <algorithm>
+#include <array>
 #include <cmath>
+#include <numbers>
 
 #include "grid/chart_atlas.h"
 #include "grid/grid_families.h"
@@ -32,6 +34,42 @@ const char* name_of(SquareMap s) {
   return s == SquareMap::kNone ? "none" : (s == SquareMap::kConcentric ? "concentric" : "elliptic");
 }
 
+// atan(t) for |t| <= 1 within about an ulp, at a fraction of std::atan2's cost (locate() runs
+// once per lattice point of the least-squares walk): atan(c) + atan((t - c) / (1 + t c)) about
+// the nearest c = k/16, whose series converges fast, |(t - c) / (1 + t c)| <= 1/32.
+double atan_unit(double t) {
+  constexpr int kAnchors = 16;
+  static const std::array<double, kAnchors + 1> anchor = [] {
+    std::array<double, kAnchors + 1> a;
+    for (int k = 0; k <= kAnchors; ++k) a[k] = std::atan(static_cast<double>(k) / kAnchors);
+    return a;
+  }();
+  const double at = std::abs(t);
+  const int k = static_cast<int>(at * kAnchors + 0.5);
+  const double c = static_cast<double>(k) / kAnchors;
+  const double u = (at - c) / (1 + at * c), u2 = u * u;
+  // u - u^3/3 + ... + u^13/13: the next term is below 2^-70 of u.
+  const double series = -1.0 / 3 + u2 * (1.0 / 5 + u2 * (-1.0 / 7 + u2 * (1.0 / 9 + u2 * (-1.0 / 11 + u2 / 13))));
+  const double result = anchor[k] + (u + u * u2 * series);
+  return t < 0 ? -result : result;
+}
+
+// Shirley & Chiu's disc-to-square map (Listing 3) of the disc point at radius r in the direction
+// (x, y) != 0: the square's side nearest the direction, at the angle from that side's axis
+// (at most pi/4 either way) times r 4/pi along it.
+void concentric_square(double x, double y, double r, double* a, double* b) {
+  const double scale = r * 4 / kPi;
+  if (std::abs(x) >= std::abs(y)) {
+    const double side = x > 0 ? 1 : -1;
+    *a = side * r;
+    *b = side * scale * atan_unit(y / x);
+  } else {
+    const double side = y > 0 ? 1 : -1;
+    *b = side * r;
+    *a = side * scale * atan_unit(x / y);
+  }
+}
+
 // The upper-hemisphere mapping; chart 1 is its mirror image in z.
 class HemiMapping final : public ChartMapping {
  public:
@@ -43,26 +81,24 @@ class HemiMapping final : public ChartMapping {
   ChartPoint locate(const Vec3& d) const override {
     const int chart = sphere_ && d.z < 0 ? 1 : 0;
     const double z = std::max(0.0, chart == 1 ? -d.z : d.z);  // below the horizon: the horizon
-    const double planar = std::sqrt(d.x * d.x + d.y * d.y);  // not hypot: d is a unit vector, and hypot is slow
-    // Disc radius of the projection; direction in the plane from (x, y) (or +x at the pole).
-    const double r = projection_ == Projection::kPlain ? std::sqrt(std::max(0.0, (1 - z) * (1 + z)))
-                                                       : std::sqrt(std::max(0.0, 1 - z));
-    const double cx = planar > 0 ? d.x / planar : 1, cy = planar > 0 ? d.y / planar : 0;
-    double a = r * cx, b = r * cy;
+    // Disc radius of the projection, squared; the direction in the plane is (x, y)'s (+x at the
+    // pole). The planar length is not taken from z: below the horizon d is clamped, not unit.
+    const double r2 = projection_ == Projection::kPlain ? std::max(0.0, (1 - z) * (1 + z)) : std::max(0.0, 1 - z);
+    const double planar2 = d.x * d.x + d.y * d.y;
+    double a, b;
     if (square_ == SquareMap::kConcentric) {
-      // Listing 3 (disc to square, Shirley & Chiu 1997), phi in [-pi/4, 7pi/4).
-      double phi = std::atan2(cy, cx);
-      if (phi < -kPi / 4) phi += kTwoPi;
-      if (phi < kPi / 4) { a = r; b = phi * r * 4 / kPi; }
-      else if (phi < 3 * kPi / 4) { b = r; a = (kPi / 2 - phi) * r * 4 / kPi; }
-      else if (phi < 5 * kPi / 4) { a = -r; b = (kPi - phi) * r * 4 / kPi; }
-      else { b = -r; a = (phi - 3 * kPi / 2) * r * 4 / kPi; }
-    } else if (square_ == SquareMap::kElliptic) {
-      const double u = a, v = b;
-      const double q = 2 + u * u - v * v;
-      const double t = std::sqrt(std::max(0.0, q * q - 8 * u * u));
-      a = 2 * u / std::sqrt(std::max(1e-300, q + t));
-      b = 2 * v / std::sqrt(std::max(1e-300, 4 - q + t));  // 2 - u^2 + v^2 + t
+      concentric_square(planar2 > 0 ? d.x : 1, d.y, std::sqrt(r2), &a, &b);
+    } else {
+      const double scale = planar2 > 0 ? std::sqrt(r2 / planar2) : 0;
+      a = planar2 > 0 ? d.x * scale : std::sqrt(r2);
+      b = d.y * scale;
+      if (square_ == SquareMap::kElliptic) {
+        // The inverse of the elliptical grid map (Fong 2015): four independent square roots,
+        // shorter than the chain of a root of a root and a division.
+        const double u = a, v = b, w = u * u - v * v, s = 2 * std::numbers::sqrt2;
+        a = 0.5 * (std::sqrt(std::max(0.0, 2 + w + s * u)) - std::sqrt(std::max(0.0, 2 + w - s * u)));
+        b = 0.5 * (std::sqrt(std::max(0.0, 2 - w + s * v)) - std::sqrt(std::max(0.0, 2 - w - s * v)));
+      }
     }
     return {chart, std::clamp(a * 0.5 + 0.5, 0.0, 1.0), std::clamp(b * 0.5 + 0.5, 0.0, 1.0)};
   }
