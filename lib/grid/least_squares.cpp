@@ -152,7 +152,9 @@ class TileLattice {
   const GridModel& model_;
   const InputTiles& tiles_;
   int face_ = -1, ti_ = -1, tj_ = -1;
-  Entry entries_[kSide * kSide];
+  // Starts on a cache line (an entry is 64 bytes): left to the enclosing object's layout, the
+  // fit's time moved by 2-5 % with unrelated members (measured on cube, polar, icosa, HEALPix).
+  alignas(64) Entry entries_[kSide * kSide];
 };
 
 // The walk's state for one chunk of the input: the normal equations of the samples taken one by
