@@ -196,6 +196,7 @@ class HemiModel final : public GridModel {
     return true;
   }
   int local_taps(const LocalPoint& p, Tap* out) const override { return atlas_.local_taps(p, out); }
+  const ChartGrid* chart_grid() const override { return &grid_; }
   // Outside the sphere's blend band the taps are one chart's: its largest tap.
   uint32_t cell(const Vec3& d) const override {
     if (mapping_.chart_count() == 1) return atlas_cell(atlas_, mapping_.locate(d), d);
@@ -230,6 +231,7 @@ class HemiModel final : public GridModel {
   double band_;  // 1/n
   HemiMapping mapping_;
   TexelAtlas atlas_;
+  AtlasChartGrid grid_{atlas_};
 };
 
 }  // namespace

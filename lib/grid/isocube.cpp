@@ -86,6 +86,7 @@ class IsocubeModel final : public GridModel {
     return true;
   }
   int local_taps(const LocalPoint& p, Tap* out) const override { return atlas_.local_taps(p, out); }
+  const ChartGrid* chart_grid() const override { return &grid_; }
   uint32_t cell(const Vec3& d) const override { return atlas_cell(atlas_, mapping_.locate(d), d); }
   Vec3 support_direction(size_t index) const override { return atlas_.texel_direction(index); }
   void write_config(format::ByteWriter& w) const override { w.varint(static_cast<uint64_t>(size_)); }
@@ -102,6 +103,7 @@ class IsocubeModel final : public GridModel {
   int size_;
   IsocubeMapping mapping_;
   TexelAtlas atlas_;
+  AtlasChartGrid grid_{atlas_};
 };
 
 }  // namespace

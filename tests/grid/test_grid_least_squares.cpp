@@ -77,28 +77,36 @@ TEST_CASE("grid models with a chart grid: each local point's patch follows from 
       ++models;
       const ChartGrid& grid = *model->chart_grid();
       INFO(model->spec() << " on the " << to_string(v.domain));
-      size_t wrong_patch = 0, same_chart = 0, jumps = 0;
+      size_t wrong_patch = 0, same_chart = 0, jumps = 0, local = 0;
       for (int k = 0; k < 20000; ++k) {
         Vec3 d = grid_test::random_direction(rng);
         if (v.domain == Domain::kHemisphere) d.z = std::abs(d.z);
         LocalPoint p, q;
-        REQUIRE(model->local_point(d, &p));
+        // Only the hemisphere pair's blend band has no local point (a blended one instead).
+        if (!model->local_point(d, &p)) {
+          BlendedLocalPoint blended;
+          REQUIRE(model->blended_local_point(d, &blended));
+          continue;
+        }
+        ++local;
         const int chart = grid.chart(p.patch);
         const double x = p.patch.i + p.fx, y = p.patch.j + p.fy;
         if (!(grid.patch_at(chart, x, y) == p.patch)) ++wrong_patch;
         // 1e-7 rad moves the chart coordinates by well under 1e-4 texel.
         const Vec3 e = normalize(d + grid_test::random_direction(rng) * 1e-7);
-        REQUIRE(model->local_point(e, &q));
-        if (grid.chart(q.patch) != chart) continue;
+        if (!model->local_point(e, &q) || grid.chart(q.patch) != chart) continue;
         ++same_chart;
         if (std::hypot(q.patch.i + q.fx - x, q.patch.j + q.fy - y) > 1e-4) ++jumps;
       }
       CHECK(wrong_patch == 0);
-      CHECK(same_chart > 19000);
+      CHECK(local > 15000);  // the band: under 1/5 of the sphere at these sizes
+      CHECK(same_chart > 0.95 * local);
       CHECK(jumps == 0);
     }
   }
-  CHECK(models == 10);  // octa (sphere, hemisphere), tetra, icosa, HEALPix at two budgets
+  // octa (sphere, hemisphere), tetra, icosa, HEALPix, Isocube, the six hemi maps (sphere,
+  // hemisphere) at two budgets.
+  CHECK(models == 36);
 }
 
 }  // namespace sphc
