@@ -52,7 +52,9 @@ TEST_CASE("every grid model: least squares from block sums agrees with taps at e
     const double rmse_blocks = rmse(model, target);
     UNSCOPED_INFO("largest value difference " << largest / (*hi - *lo) << " of the range; rmse " << rmse_exact
                                               << ", relative change " << (rmse_blocks - rmse_exact) / rmse_exact);
-    // Measured: at most 2.1e-4 of the range (hemi plain/concentric; octa, tetra, icosa, HEALPix
+    // Measured at 7150e66: at most 8.3e-4 of the range (hemi lambert/none, texels outside the
+    // disc that only horizon samples reach; every other map at most 2.4e-4), RMSE changes at most
+    // 3.4e-7. At 818b8d4: at most 2.1e-4 of the range (hemi plain/concentric; octa, tetra, icosa, HEALPix
     // at most 5.3e-5) and RMSE changes of at most 3.0e-7 relative, since the mean interpolation
     // error is taken out of each block (before: 3.7e-4 and 3.2e-6; at aeb0c15, before the
     // blocks shared corners: 3.0e-4 and +2.3e-6; kMaxLocalError 1e-1 instead of 1e-3 gave up
