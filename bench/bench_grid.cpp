@@ -26,6 +26,7 @@
 
 #include "core/sphere.h"
 #include "image/spherical_image.h"
+#include "grid_specs.h"
 #include "model/registry.h"
 #include "target/target.h"
 
@@ -49,16 +50,6 @@ const SphericalImage& input() {
 const Target& target() {
   static const Target t(input(), Domain::kSphere, 2);
   return t;
-}
-
-// Every grid model of the sphere; hemi covers the sphere with two maps, in all six combinations.
-const std::vector<std::string>& specs() {
-  static const std::vector<std::string> s = {
-      "polar", "polar-ea", "cube",
-      "hemi:proj=plain,square=none", "hemi:proj=plain,square=concentric", "hemi:proj=plain,square=elliptic",
-      "hemi:proj=lambert,square=none", "hemi:proj=lambert,square=concentric", "hemi:proj=lambert,square=elliptic",
-      "octa", "tetra", "icosa", "healpix", "isocube"};
-  return s;
 }
 
 struct Clock {
@@ -110,7 +101,7 @@ void BM_PlainPass(benchmark::State& state) {
 BENCHMARK(BM_PlainPass)->Unit(benchmark::kMillisecond)->UseRealTime();
 
 void BM_Fit(benchmark::State& state) {
-  const std::string& base = specs()[static_cast<size_t>(state.range(0))];
+  const std::string& base = sphere_grid_specs()[static_cast<size_t>(state.range(0))];
   const std::string spec =
       state.range(2) ? base + (base.find(':') == std::string::npos ? ":" : ",") + "fit=lsq" : base;
   ModelContext context;
@@ -161,7 +152,7 @@ BENCHMARK(BM_Fit)
 void BM_Lookup(benchmark::State& state) {
   ModelContext context;
   context.budget = static_cast<size_t>(state.range(1));
-  const std::string& spec = specs()[static_cast<size_t>(state.range(0))];
+  const std::string& spec = sphere_grid_specs()[static_cast<size_t>(state.range(0))];
   auto model = Registry::instance().create(spec, context);
   if (!model.ok()) {
     state.SkipWithError(model.status().message().c_str());

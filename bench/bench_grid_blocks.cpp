@@ -25,6 +25,7 @@
 #include "grid/input_tiles.h"
 #include "grid/least_squares.h"
 #include "image/io.h"
+#include "grid_specs.h"
 #include "model/registry.h"
 #include "target/target.h"
 
@@ -34,15 +35,6 @@ using namespace sphc;
 
 const std::vector<std::string>& inputs() {
   static const std::vector<std::string> s = {"ldr/irrlicht", "hdr/blender-sunrise.exr", "ndf/bunny00"};
-  return s;
-}
-
-const std::vector<std::string>& specs() {
-  static const std::vector<std::string> s = {
-      "polar", "polar-ea", "cube",
-      "hemi:proj=plain,square=none", "hemi:proj=plain,square=concentric", "hemi:proj=plain,square=elliptic",
-      "hemi:proj=lambert,square=none", "hemi:proj=lambert,square=concentric", "hemi:proj=lambert,square=elliptic",
-      "octa", "tetra", "icosa", "healpix", "isocube"};
   return s;
 }
 
@@ -96,7 +88,7 @@ void BM_BlockSums(benchmark::State& state) {
   ModelContext context;
   context.budget = static_cast<size_t>(state.range(2));
   context.channels = im->channels();
-  const std::string& base = specs()[static_cast<size_t>(state.range(1))];
+  const std::string& base = sphere_grid_specs()[static_cast<size_t>(state.range(1))];
   auto created = Registry::instance().create(base + (base.find(':') == std::string::npos ? ":" : ",") + "fit=lsq", context);
   if (!created.ok()) {
     state.SkipWithError(created.status().message().c_str());

@@ -40,6 +40,12 @@ BlockPoly<N + M - 1> operator*(const BlockPoly<N>& x, const BlockPoly<M>& y) {
   return r;
 }
 
+// p + d.
+inline BlockPoly<2> offset(BlockPoly<2> p, double d) {
+  p.c[0][0] += d;
+  return p;
+}
+
 // The bilinear interpolation of corner values v00 (a = b = 0), v10, v01, v11.
 inline BlockPoly<2> bilinear(double v00, double v10, double v01, double v11) {
   BlockPoly<2> r;

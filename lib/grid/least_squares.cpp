@@ -90,22 +90,6 @@ class NormalEquations {
   std::vector<double> run_rhs_;
 };
 
-// p + d.
-BlockPoly<2> offset(BlockPoly<2> p, double d) {
-  p.c[0][0] += d;
-  return p;
-}
-
-// The bilinear interpolation of corner values v00 (a = b = 0), v10, v01, v11.
-BlockPoly<2> bilinear(double v00, double v10, double v01, double v11) {
-  BlockPoly<2> r;
-  r.c[0][0] = v00;
-  r.c[1][0] = v10 - v00;
-  r.c[0][1] = v01 - v00;
-  r.c[1][1] = v11 - v10 - v01 + v00;
-  return r;
-}
-
 // The column offsets t = 0 .. kTile - 1 of a block row, their squares, and the prefix sums
 // sum[p][k] = sum_{t < k} t^p (p <= 4), for the runs of a row (BlockAccumulator::add_rows).
 struct ColumnPowers {
