@@ -10,8 +10,6 @@
 namespace sphc {
 namespace {
 
-constexpr int kCacheRows = InputTiles::kTile + 1, kCacheColumns = 2 * InputTiles::kTile;
-
 BlockPoly<2> one_minus(const BlockPoly<2>& x) {
   BlockPoly<2> r;
   r.c[0][0] = 1 - x.c[0][0];
@@ -67,22 +65,19 @@ BlendedBlocks::BlendedBlocks(const Target& target, const GridModel& model, const
       max_samples_one_by_one_(max_samples_one_by_one), moments_(16 * static_cast<size_t>(channels_)),
       row_moments_(4 * static_cast<size_t>(channels_)) {}
 
-bool BlendedBlocks::at(int face, int i, int j, BlendedLocalPoint* p) {
-  // Allocated on first use: most models have no blend, and the walk makes one BlendedBlocks per chunk.
-  if (cache_.empty()) cache_.resize(static_cast<size_t>(kCacheRows) * kCacheColumns);
-  Entry& e = cache_[static_cast<size_t>(j % kCacheRows) * kCacheColumns + i % kCacheColumns];
-  if (e.face != face || e.i != i || e.j != j) {
-    e.face = face;
-    e.i = i;
-    e.j = j;
-    e.blended = model_.blended_local_point(tiles_.direction(face, i, j), &e.point);
-  }
+bool BlendedBlocks::at(int i, int j, BlendedLocalPoint* p) {
+  const Entry& e = lattice_.at(i, j, [&](int face, int pi, int pj) {
+    Entry computed;
+    computed.blended = model_.blended_local_point(tiles_.direction(face, pi, pj), &computed.point);
+    return computed;
+  });
   *p = e.point;
   return e.blended;
 }
 
 InputTiles::Split BlendedBlocks::add_block(const InputTiles::Block& b) {
   using Split = InputTiles::Split;
+  lattice_.enter(b);
   // Corners as least_squares.cpp's patch blocks take them: the first pixel and the first pixel
   // past the block (the face's last pixel at its edge), one column where the block is one wide.
   const int e_i = b.i1 - b.i0 > 1 ? std::min(b.i1, tiles_.width() - 1) : b.i0;
@@ -90,7 +85,7 @@ InputTiles::Split BlendedBlocks::add_block(const InputTiles::Block& b) {
   const int ci[4] = {b.i0, e_i, b.i0, e_i}, cj[4] = {b.j0, b.j0, e_j, e_j};
   BlendedLocalPoint corner[4];
   bool blended[4];
-  for (int k = 0; k < 4; ++k) blended[k] = at(b.face, ci[k], cj[k], &corner[k]);
+  for (int k = 0; k < 4; ++k) blended[k] = at(ci[k], cj[k], &corner[k]);
   const auto piece_of = [](const BlendedLocalPoint& p) { return Piece{p.first.patch, p.second.patch, p.piece}; };
   const auto same = [&](int k, int l) {
     return blended[k] == blended[l] && (!blended[k] || piece_of(corner[k]) == piece_of(corner[l]));
@@ -116,7 +111,7 @@ InputTiles::Split BlendedBlocks::add_block(const InputTiles::Block& b) {
   double error[2][kQuantities];
   for (int k = 0; k < 2; ++k) {
     BlendedLocalPoint p;
-    if (!at(b.face, mi[k], mj[k], &p) || !(piece_of(p) == piece)) return Split::kBoth;
+    if (!at(mi[k], mj[k], &p) || !(piece_of(p) == piece)) return Split::kBoth;
     double v[kQuantities];
     quantities_of(p, v);
     for (int n = 0; n < kQuantities; ++n) error[k][n] = f.quantity[n].at(f.a(mi[k]), f.b(mj[k])) - v[n];

@@ -32,6 +32,7 @@
 #include "core/tap.h"
 #include "grid/grid_model.h"
 #include "grid/input_tiles.h"
+#include "grid/tile_lattice.h"
 #include "target/target.h"
 
 namespace sphc {
@@ -57,9 +58,9 @@ class BlendedBlocks {
   // Gives every piece's block, in the order the walk met the pieces.
   void finish(const DenseBlock& add) const;
 
-  // The blended point at pixel (i, j) of `face` (computed once while the walk is near it); false
-  // where the model has none.
-  bool at(int face, int i, int j, BlendedLocalPoint* p);
+  // The blended point at pixel (i, j) of the current block's tile (computed once per tile, as
+  // add_block() asks for it); false where the model has none.
+  bool at(int i, int j, BlendedLocalPoint* p);
 
  private:
   // The two patches' bilinear basis functions, each times its chart's weight (t or 1 - t).
@@ -79,7 +80,6 @@ class BlendedBlocks {
     std::vector<double> value;          // [basis * channels + ch]
   };
   struct Entry {
-    int face = -1, i = 0, j = 0;
     bool blended = false;
     BlendedLocalPoint point;
   };
@@ -102,10 +102,8 @@ class BlendedBlocks {
   const InputTiles& tiles_;
   int channels_;
   int max_samples_one_by_one_;
-  // A direct-mapped cache of the blended points by pixel: any kTile + 1 consecutive rows and
-  // 2 kTile consecutive columns have their own entries, so a tile's points (and those of the
-  // column past it, the next tile's first) stay while the walk is in it.
-  std::vector<Entry> cache_;
+  // The blended points of the current tile and the column and row past it (grid/tile_lattice.h).
+  TileLattice<Entry> lattice_;
   std::vector<PieceSums> pieces_;  // in the order the walk met them
   std::unordered_map<Piece, size_t, PieceHash> piece_index_;
   size_t last_ = 0;
